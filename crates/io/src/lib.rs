@@ -1,0 +1,1 @@
+//! File formats of bhf-stitch (stub; being written).
