@@ -9,7 +9,8 @@ use std::time::Instant;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ReconstructOptions {
     pub max_iterations: usize,
-    /// Stop when one step lowers the residual by less than this fraction (`E` stalls).
+    /// Stop when one step lowers the residual by less than this fraction of all that the
+    /// steps so far have gained (`E` stalls: further steps buy nothing worth their cost).
     pub stall_tolerance: f64,
     /// Stop when the residual `‖μ(f) − μ‖₂` falls below this.
     pub residual_tolerance: f64,
@@ -101,7 +102,7 @@ pub fn reconstruct(
         };
         progress(&record);
         history.push(record);
-        let stalled = step.t == 0.0 || residual - next < options.stall_tolerance * residual;
+        let stalled = step.t == 0.0 || residual - next < options.stall_tolerance * (initial - next);
         residual = next;
         if stalled {
             break;
