@@ -2,11 +2,7 @@
 //! `t → 0`, up to a discretization error that shrinks as the grid is refined.
 
 use bhf_flow::{flow_direction, FixedPoints};
-use bhf_mesh::{beltrami_coefficients, grid, TriMesh, C64};
-
-fn start_map(z: C64) -> C64 {
-    z + 0.1 * z * z + 0.2 * z.conj() + C64::new(0.0, 0.08) * z.conj() * z.conj()
-}
+use bhf_mesh::{beltrami_coefficients, grid, AnalyticMap, TriMesh, C64};
 
 /// A smooth ν that vanishes to second order on the boundary of the square.
 fn smooth_nu(z: C64) -> C64 {
@@ -20,7 +16,7 @@ fn centroid(mesh: &TriMesh, t: usize) -> C64 {
 
 /// Area-weighted relative L2 error of the finite-difference μ change against ν.
 fn first_order_error(mesh: &TriMesh, t: f64) -> f64 {
-    let f: Vec<C64> = mesh.source_points().into_iter().map(start_map).collect();
+    let f = AnalyticMap::Quadratic.apply(&mesh.source_points());
     let nu: Vec<C64> = (0..mesh.num_faces()).map(|k| smooth_nu(centroid(mesh, k))).collect();
     let moving = vec![true; mesh.num_vertices()];
     let fdot = flow_direction(mesh, &f, &nu, FixedPoints::at_zero_and_one(mesh), &moving);

@@ -1,24 +1,7 @@
 //! Reconstruction of maps from the Beltrami coefficients of known smooth diffeomorphisms.
 
 use bhf_flow::{mu_residual_l2, reconstruct, FixedPoints, ReconstructOptions, Reconstruction};
-use bhf_mesh::{beltrami_coefficients, count_flipped, grid, TriMesh, C64};
-
-/// A smooth diffeomorphism of the plane, max |μ| ≈ 0.47 near the centre, equal to the identity
-/// outside the disk of radius 0.9: its normalized BHF solution (fixing 0, 1 and ∞) is itself,
-/// so the reconstruction must converge to it, not only to its μ.
-fn bump_map(z: C64) -> C64 {
-    let r2 = z.norm_sqr() / 0.81;
-    if r2 >= 1.0 {
-        return z;
-    }
-    let b = (1.0 - r2).powi(3);
-    z + b * (0.45 * z.conj() + C64::new(0.0, 0.25) * z.conj() * z.conj() + 0.15 * z * z)
-}
-
-/// A smooth diffeomorphism of [-1,1]² (max |μ| ≈ 0.35) that is not conformal outside it.
-fn global_map(z: C64) -> C64 {
-    z + 0.1 * z * z + 0.2 * z.conj() + C64::new(0.0, 0.08) * z.conj() * z.conj()
-}
+use bhf_mesh::{beltrami_coefficients, count_flipped, grid, AnalyticMap, TriMesh, C64};
 
 fn run(mesh: &TriMesh, truth: &[C64]) -> (Vec<C64>, Reconstruction) {
     let target = beltrami_coefficients(mesh, truth);
@@ -41,7 +24,7 @@ fn run(mesh: &TriMesh, truth: &[C64]) -> (Vec<C64>, Reconstruction) {
 #[test]
 fn reconstruct_65_recovers_a_known_diffeomorphism() {
     let mesh = grid(64);
-    let truth: Vec<C64> = mesh.source_points().into_iter().map(bump_map).collect();
+    let truth: Vec<C64> = AnalyticMap::Bump.apply(&mesh.source_points());
     assert_eq!(count_flipped(&mesh, &truth), 0);
     let (target, result) = run(&mesh, &truth);
     let max_mu = target.iter().map(|m| m.norm()).fold(0.0, f64::max);
@@ -66,7 +49,7 @@ fn reconstruct_of_a_map_not_conformal_outside_the_square_stalls_at_an_o_h_floor(
     let mut floors = Vec::new();
     for n in [16, 32] {
         let mesh = grid(n);
-        let truth: Vec<C64> = mesh.source_points().into_iter().map(global_map).collect();
+        let truth: Vec<C64> = AnalyticMap::Quadratic.apply(&mesh.source_points());
         let (_, result) = run(&mesh, &truth);
         let ratio = result.mu_residual_l2() / result.initial_mu_residual_l2;
         eprintln!("{0}x{0} global map: residual ratio {ratio:.3e}", n + 1);

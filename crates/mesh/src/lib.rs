@@ -19,6 +19,7 @@
 //! assert!(mu.iter().all(|m| (m - C64::new(0.3, 0.0)).norm() < 1e-14));
 //! ```
 
+mod analytic;
 mod error;
 mod frames;
 mod grid;
@@ -26,6 +27,7 @@ mod mesh;
 mod plmap;
 mod topology;
 
+pub use analytic::AnalyticMap;
 pub use error::MeshError;
 pub use grid::grid;
 pub use mesh::TriMesh;
