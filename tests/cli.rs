@@ -1,0 +1,117 @@
+//! End-to-end tests of the `bhf` binary: what a user types, what lands on disk, and how bad
+//! input is refused (non-zero exit, a message naming the file and the problem, no output).
+
+use bhf_io::read_mesh;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bhf(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bhf")).args(args).output().expect("bhf runs")
+}
+
+fn path_str(p: &Path) -> &str {
+    p.to_str().expect("utf-8 temp path")
+}
+
+fn json(text: &[u8]) -> serde_json::Value {
+    serde_json::from_slice(text).expect("stdout is the JSON summary")
+}
+
+#[test]
+fn grid_then_reconstruct_recovers_the_bump_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("bump_mu.vtp");
+    let output = dir.path().join("bump_map.vtp");
+    let summary = dir.path().join("summary.json");
+    let out = bhf(&["grid", "--n", "64", "--mu-of", "bump", "--output", path_str(&input)]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = bhf(&[
+        "reconstruct", "--input", path_str(&input), "--output", path_str(&output),
+        "--summary", path_str(&summary),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s = json(&std::fs::read(&summary).unwrap());
+    assert_eq!(s, json(&out.stdout), "the summary file and stdout agree");
+    let (start, end) = (s["mu_residual_l2_initial"].as_f64().unwrap(), s["mu_residual_l2"].as_f64().unwrap());
+    assert!(end < start / 100.0, "{start} -> {end}");
+    assert_eq!(s["flipped_faces"], 0);
+    assert!(s["iterations"].as_u64().unwrap() >= 1 && s["seconds"].as_f64().unwrap() > 0.0);
+    assert!(s["max_abs_mu"].as_f64().unwrap() > 0.4);
+
+    let map = read_mesh(&output).unwrap();
+    assert_eq!(map.points.len(), 65 * 65);
+    let f = map.point_array("f").expect("point array f");
+    let truth = read_mesh(&input).unwrap();
+    let f_true = truth.point_array("f_true").unwrap();
+    let err = (0..f.len())
+        .map(|i| (f.tuple(i)[0] - f_true.tuple(i)[0]).hypot(f.tuple(i)[1] - f_true.tuple(i)[1]))
+        .fold(0.0, f64::max);
+    assert!(err < 1e-4, "max |f - f_true| = {err}");
+    for name in ["mu", "abs_mu", "jacobian", "mu_target"] {
+        assert!(map.cell_array(name).is_some(), "cell array {name}");
+    }
+    assert!(map.cell_array("jacobian").unwrap().values.iter().all(|&j| j > 0.0));
+}
+
+/// A legacy ASCII file: the unit square as two triangles (or whatever `cells` says), with a
+/// cell field `mu` of the given values.
+fn legacy_square(points: &str, cells: &str, mu: &str) -> String {
+    format!(
+        "# vtk DataFile Version 3.0\nsquare\nASCII\nDATASET POLYDATA\nPOINTS 4 double\n{points}\n{cells}\n{mu}"
+    )
+}
+
+const POINTS: &str = "0 0 0  1 0 0  1 1 0  0 1 0";
+const TRIANGLES: &str = "POLYGONS 2 8\n3 0 1 2\n3 0 2 3";
+const MU_OK: &str = "CELL_DATA 2\nFIELD FieldData 1\nmu 2 2 double\n0.1 0 0 0.2\n";
+
+fn refuse(name: &str, contents: Option<&[u8]>, expect: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let input: PathBuf = dir.path().join(name);
+    if let Some(bytes) = contents {
+        std::fs::write(&input, bytes).unwrap();
+    }
+    let output = dir.path().join("out.vtp");
+    let out = bhf(&["reconstruct", "--input", path_str(&input), "--output", path_str(&output)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{name}: accepted");
+    assert_eq!(out.status.code(), Some(1), "{name}: exit code (a panic exits 101)");
+    assert!(stderr.contains(name), "{name}: message does not name the file: {stderr}");
+    for word in expect {
+        assert!(stderr.contains(word), "{name}: message lacks '{word}': {stderr}");
+    }
+    assert!(!output.exists(), "{name}: an output was written");
+    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.len() <= 1, "{name}: stray files {left:?}");
+}
+
+#[test]
+fn bad_inputs_are_refused_with_a_clear_message_and_no_output() {
+    let quad = legacy_square(POINTS, "POLYGONS 1 5\n0 1 2 3", "").replace("POLYGONS 1 5\n0", "POLYGONS 1 5\n4 0");
+    refuse("quad.vtk", Some(quad.as_bytes()), &["quad"]);
+    let nan = legacy_square("0 0 0  1 0 0  nan 1 0  0 1 0", TRIANGLES, MU_OK);
+    refuse("nan.vtk", Some(nan.as_bytes()), &["non-finite"]);
+    let short = legacy_square(POINTS, TRIANGLES, "CELL_DATA 2\nFIELD FieldData 1\nmu 2 1 double\n0.1 0\n");
+    refuse("short_mu.vtk", Some(short.as_bytes()), &["mu"]);
+    let big = legacy_square(POINTS, TRIANGLES, "CELL_DATA 2\nFIELD FieldData 1\nmu 2 2 double\n0.1 0 1.0 0.2\n");
+    refuse("big_mu.vtk", Some(big.as_bytes()), &["|mu|", "face 1"]);
+    let no_mu = legacy_square(POINTS, TRIANGLES, "");
+    refuse("no_mu.vtk", Some(no_mu.as_bytes()), &["no cell array 'mu'"]);
+    refuse("missing.vtp", None, &[]);
+    let good = legacy_square(POINTS, TRIANGLES, MU_OK);
+    refuse("truncated.vtk", Some(&good.as_bytes()[..good.len() / 2]), &[]);
+    let clockwise = legacy_square(POINTS, "POLYGONS 2 8\n3 0 2 1\n3 0 3 2", MU_OK);
+    refuse("clockwise.vtk", Some(clockwise.as_bytes()), &["clockwise"]);
+}
+
+#[test]
+fn reconstruct_of_a_tiny_valid_file_succeeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("ok.vtk");
+    std::fs::write(&input, legacy_square(POINTS, TRIANGLES, MU_OK)).unwrap();
+    let output = dir.path().join("out.vtk");
+    let out = bhf(&["reconstruct", "--input", path_str(&input), "--output", path_str(&output), "--fixed", "0,1"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(json(&out.stdout)["flipped_faces"], 0);
+    assert_eq!(read_mesh(&output).unwrap().triangles.len(), 2);
+}
