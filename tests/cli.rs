@@ -6,7 +6,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn bhf(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bhf")).args(args).output().expect("bhf runs")
+    Command::new(env!("CARGO_BIN_EXE_bhf"))
+        .args(args)
+        .output()
+        .expect("bhf runs")
 }
 
 fn path_str(p: &Path) -> &str {
@@ -23,16 +26,40 @@ fn grid_then_reconstruct_recovers_the_bump_map() {
     let input = dir.path().join("bump_mu.vtp");
     let output = dir.path().join("bump_map.vtp");
     let summary = dir.path().join("summary.json");
-    let out = bhf(&["grid", "--n", "64", "--mu-of", "bump", "--output", path_str(&input)]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let out = bhf(&[
-        "reconstruct", "--input", path_str(&input), "--output", path_str(&output),
-        "--summary", path_str(&summary),
+        "grid",
+        "--n",
+        "64",
+        "--mu-of",
+        "bump",
+        "--output",
+        path_str(&input),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = bhf(&[
+        "reconstruct",
+        "--input",
+        path_str(&input),
+        "--output",
+        path_str(&output),
+        "--summary",
+        path_str(&summary),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let s = json(&std::fs::read(&summary).unwrap());
     assert_eq!(s, json(&out.stdout), "the summary file and stdout agree");
-    let (start, end) = (s["mu_residual_l2_initial"].as_f64().unwrap(), s["mu_residual_l2"].as_f64().unwrap());
+    let (start, end) = (
+        s["mu_residual_l2_initial"].as_f64().unwrap(),
+        s["mu_residual_l2"].as_f64().unwrap(),
+    );
     assert!(end < start / 100.0, "{start} -> {end}");
     assert_eq!(s["flipped_faces"], 0);
     assert!(s["iterations"].as_u64().unwrap() >= 1 && s["seconds"].as_f64().unwrap() > 0.0);
@@ -50,7 +77,12 @@ fn grid_then_reconstruct_recovers_the_bump_map() {
     for name in ["mu", "abs_mu", "jacobian", "mu_target"] {
         assert!(map.cell_array(name).is_some(), "cell array {name}");
     }
-    assert!(map.cell_array("jacobian").unwrap().values.iter().all(|&j| j > 0.0));
+    assert!(map
+        .cell_array("jacobian")
+        .unwrap()
+        .values
+        .iter()
+        .all(|&j| j > 0.0));
 }
 
 /// A legacy ASCII file: the unit square as two triangles (or whatever `cells` says), with a
@@ -65,6 +97,31 @@ const POINTS: &str = "0 0 0  1 0 0  1 1 0  0 1 0";
 const TRIANGLES: &str = "POLYGONS 2 8\n3 0 1 2\n3 0 2 3";
 const MU_OK: &str = "CELL_DATA 2\nFIELD FieldData 1\nmu 2 2 double\n0.1 0 0 0.2\n";
 
+/// An ASCII XML PolyData file: the square of [`legacy_square`] with the given points and a
+/// valid `mu`.
+fn xml_square(points: &str) -> String {
+    format!(
+        r#"<?xml version="1.0"?>
+<VTKFile type="PolyData" version="0.1" byte_order="LittleEndian">
+  <PolyData>
+    <Piece NumberOfPoints="4" NumberOfVerts="0" NumberOfLines="0" NumberOfStrips="0" NumberOfPolys="2">
+      <CellData>
+        <DataArray type="Float64" Name="mu" NumberOfComponents="2" format="ascii">0.1 0 0 0.2</DataArray>
+      </CellData>
+      <Points>
+        <DataArray type="Float64" NumberOfComponents="3" format="ascii">{points}</DataArray>
+      </Points>
+      <Polys>
+        <DataArray type="Int64" Name="connectivity" format="ascii">0 1 2 0 2 3</DataArray>
+        <DataArray type="Int64" Name="offsets" format="ascii">3 6</DataArray>
+      </Polys>
+    </Piece>
+  </PolyData>
+</VTKFile>
+"#
+    )
+}
+
 fn refuse(name: &str, contents: Option<&[u8]>, expect: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let input: PathBuf = dir.path().join(name);
@@ -72,34 +129,69 @@ fn refuse(name: &str, contents: Option<&[u8]>, expect: &[&str]) {
         std::fs::write(&input, bytes).unwrap();
     }
     let output = dir.path().join("out.vtp");
-    let out = bhf(&["reconstruct", "--input", path_str(&input), "--output", path_str(&output)]);
+    let out = bhf(&[
+        "reconstruct",
+        "--input",
+        path_str(&input),
+        "--output",
+        path_str(&output),
+    ]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{name}: accepted");
-    assert_eq!(out.status.code(), Some(1), "{name}: exit code (a panic exits 101)");
-    assert!(stderr.contains(name), "{name}: message does not name the file: {stderr}");
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{name}: exit code (a panic exits 101)"
+    );
+    assert!(
+        stderr.contains(name),
+        "{name}: message does not name the file: {stderr}"
+    );
     for word in expect {
-        assert!(stderr.contains(word), "{name}: message lacks '{word}': {stderr}");
+        assert!(
+            stderr.contains(word),
+            "{name}: message lacks '{word}': {stderr}"
+        );
     }
     assert!(!output.exists(), "{name}: an output was written");
-    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert!(left.len() <= 1, "{name}: stray files {left:?}");
 }
 
 #[test]
 fn bad_inputs_are_refused_with_a_clear_message_and_no_output() {
-    let quad = legacy_square(POINTS, "POLYGONS 1 5\n0 1 2 3", "").replace("POLYGONS 1 5\n0", "POLYGONS 1 5\n4 0");
+    let quad = legacy_square(POINTS, "POLYGONS 1 5\n0 1 2 3", "")
+        .replace("POLYGONS 1 5\n0", "POLYGONS 1 5\n4 0");
     refuse("quad.vtk", Some(quad.as_bytes()), &["quad"]);
-    let nan = legacy_square("0 0 0  1 0 0  nan 1 0  0 1 0", TRIANGLES, MU_OK);
-    refuse("nan.vtk", Some(nan.as_bytes()), &["non-finite"]);
-    let short = legacy_square(POINTS, TRIANGLES, "CELL_DATA 2\nFIELD FieldData 1\nmu 2 1 double\n0.1 0\n");
+    refuse(
+        "nan.vtp",
+        Some(xml_square("0 0 0 1 0 0 NaN 1 0 0 1 0").as_bytes()),
+        &["non-finite"],
+    );
+    let short = legacy_square(
+        POINTS,
+        TRIANGLES,
+        "CELL_DATA 2\nFIELD FieldData 1\nmu 2 1 double\n0.1 0\n",
+    );
     refuse("short_mu.vtk", Some(short.as_bytes()), &["mu"]);
-    let big = legacy_square(POINTS, TRIANGLES, "CELL_DATA 2\nFIELD FieldData 1\nmu 2 2 double\n0.1 0 1.0 0.2\n");
+    let big = legacy_square(
+        POINTS,
+        TRIANGLES,
+        "CELL_DATA 2\nFIELD FieldData 1\nmu 2 2 double\n0.1 0 1.0 0.2\n",
+    );
     refuse("big_mu.vtk", Some(big.as_bytes()), &["|mu|", "face 1"]);
     let no_mu = legacy_square(POINTS, TRIANGLES, "");
     refuse("no_mu.vtk", Some(no_mu.as_bytes()), &["no cell array 'mu'"]);
     refuse("missing.vtp", None, &[]);
     let good = legacy_square(POINTS, TRIANGLES, MU_OK);
-    refuse("truncated.vtk", Some(&good.as_bytes()[..good.len() / 2]), &[]);
+    refuse(
+        "truncated.vtk",
+        Some(&good.as_bytes()[..good.len() / 2]),
+        &[],
+    );
     let clockwise = legacy_square(POINTS, "POLYGONS 2 8\n3 0 2 1\n3 0 3 2", MU_OK);
     refuse("clockwise.vtk", Some(clockwise.as_bytes()), &["clockwise"]);
 }
@@ -110,8 +202,20 @@ fn reconstruct_of_a_tiny_valid_file_succeeds() {
     let input = dir.path().join("ok.vtk");
     std::fs::write(&input, legacy_square(POINTS, TRIANGLES, MU_OK)).unwrap();
     let output = dir.path().join("out.vtk");
-    let out = bhf(&["reconstruct", "--input", path_str(&input), "--output", path_str(&output), "--fixed", "0,1"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = bhf(&[
+        "reconstruct",
+        "--input",
+        path_str(&input),
+        "--output",
+        path_str(&output),
+        "--fixed",
+        "0,1",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_eq!(json(&out.stdout)["flipped_faces"], 0);
     assert_eq!(read_mesh(&output).unwrap().triangles.len(), 2);
 }

@@ -9,9 +9,7 @@ use bhf_mesh::C64;
 /// Valid for `c` anywhere: outside, inside, on an edge or at a vertex (an edge whose line
 /// holds `c` contributes nothing).
 pub fn triangle_cauchy(t: &[C64; 3], c: C64) -> C64 {
-    (0..3)
-        .map(|k| edge_term(t[k], t[(k + 1) % 3], c))
-        .sum()
+    (0..3).map(|k| edge_term(t[k], t[(k + 1) % 3], c)).sum()
 }
 
 /// One edge's share of [`triangle_cauchy`]. The product `cross · L` tends to 0 as `c`
@@ -93,7 +91,10 @@ mod tests {
 
     fn assert_close(exact: C64, quad: C64, tol: f64) {
         let err = (exact - quad).norm() / quad.norm();
-        assert!(err < tol, "closed form {exact} vs quadrature {quad}: rel. error {err:e}");
+        assert!(
+            err < tol,
+            "closed form {exact} vs quadrature {quad}: rel. error {err:e}"
+        );
     }
 
     #[test]

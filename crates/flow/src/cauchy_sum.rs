@@ -34,7 +34,11 @@ impl CauchySum {
         assert_eq!(q.len(), mesh.num_faces(), "one density value per face");
         let topology = mesh.topology();
         let mut local = vec![u32::MAX; mesh.num_vertices()];
-        let mut sum = Self { points: Vec::new(), edges: Vec::new(), weights: Vec::new() };
+        let mut sum = Self {
+            points: Vec::new(),
+            edges: Vec::new(),
+            weights: Vec::new(),
+        };
         for (e, &[lo, hi]) in topology.edges().iter().enumerate() {
             let [forward, backward] = topology.edge_faces()[e];
             let density = forward.map_or(C64::new(0.0, 0.0), |t| q[t])
@@ -111,7 +115,13 @@ mod tests {
             .collect();
         let sum = CauchySum::new(&mesh, &f, &q);
         let mut scratch = CauchyScratch::default();
-        let targets = [f[0], f[17], f[24], C64::new(0.13, -0.41), C64::new(3.0, 2.0)];
+        let targets = [
+            f[0],
+            f[17],
+            f[24],
+            C64::new(0.13, -0.41),
+            C64::new(3.0, 2.0),
+        ];
         for c in targets {
             let direct: C64 = mesh
                 .faces()
@@ -120,7 +130,10 @@ mod tests {
                 .map(|(face, &qt)| qt * triangle_cauchy(&face.map(|v| f[v]), c))
                 .sum();
             let fast = sum.eval(c, &mut scratch);
-            assert!((fast - direct).norm() < 1e-13 * direct.norm().max(1.0), "{fast} vs {direct}");
+            assert!(
+                (fast - direct).norm() < 1e-13 * direct.norm().max(1.0),
+                "{fast} vs {direct}"
+            );
         }
     }
 

@@ -19,7 +19,10 @@ impl FixedPoints {
     /// The vertices nearest to the points 0 and 1 of the plane (exactly those points on an
     /// even grid of `[-1,1]²`).
     pub fn at_zero_and_one(mesh: &TriMesh) -> Self {
-        Self { p: mesh.nearest_vertex(C64::new(0.0, 0.0)), q: mesh.nearest_vertex(C64::new(1.0, 0.0)) }
+        Self {
+            p: mesh.nearest_vertex(C64::new(0.0, 0.0)),
+            q: mesh.nearest_vertex(C64::new(1.0, 0.0)),
+        }
     }
 }
 
@@ -38,11 +41,21 @@ pub fn flow_direction(
     moving: &[bool],
 ) -> Vec<C64> {
     assert_eq!(nu.len(), mesh.num_faces(), "one ν per face");
-    assert_eq!(moving.len(), mesh.num_vertices(), "one moving flag per vertex");
+    assert_eq!(
+        moving.len(),
+        mesh.num_vertices(),
+        "one moving flag per vertex"
+    );
     let density: Vec<C64> = differentials(mesh, f)
         .iter()
         .zip(nu)
-        .map(|(d, &n)| if n == C64::new(0.0, 0.0) { n } else { n * d.fz * d.fz / d.jacobian() })
+        .map(|(d, &n)| {
+            if n == C64::new(0.0, 0.0) {
+                n
+            } else {
+                n * d.fz * d.fz / d.jacobian()
+            }
+        })
         .collect();
     let sum = CauchySum::new(mesh, f, &density);
     let (p, q) = (f[fixed.p], f[fixed.q]);
@@ -124,8 +137,14 @@ mod tests {
         let fixed = FixedPoints::at_zero_and_one(&mesh);
         let all = vec![true; mesh.num_vertices()];
         let nu = wavy_nu(&mesh);
-        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-        let four = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let four = rayon::ThreadPoolBuilder::new()
+            .num_threads(4)
+            .build()
+            .unwrap();
         let a = one.install(|| flow_direction(&mesh, &f, &nu, fixed, &all));
         let b = four.install(|| flow_direction(&mesh, &f, &nu, fixed, &all));
         assert_eq!(a, b);

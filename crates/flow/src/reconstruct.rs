@@ -52,7 +52,9 @@ pub struct Reconstruction {
 impl Reconstruction {
     /// The residual of the returned map.
     pub fn mu_residual_l2(&self) -> f64 {
-        self.history.last().map_or(self.initial_mu_residual_l2, |r| r.mu_residual_l2)
+        self.history
+            .last()
+            .map_or(self.initial_mu_residual_l2, |r| r.mu_residual_l2)
     }
 }
 
@@ -80,7 +82,11 @@ pub fn reconstruct(
     options: &ReconstructOptions,
     mut progress: impl FnMut(&IterationRecord),
 ) -> Reconstruction {
-    assert_eq!(count_flipped(mesh, &start), 0, "the start map must be a diffeomorphism");
+    assert_eq!(
+        count_flipped(mesh, &start),
+        0,
+        "the start map must be a diffeomorphism"
+    );
     let moving = vec![true; mesh.num_vertices()];
     let mut f = start;
     let initial = mu_residual_l2(mesh, &f, target);
@@ -91,7 +97,15 @@ pub fn reconstruct(
         if residual <= options.residual_tolerance {
             break;
         }
-        let step = flow_step(mesh, &mut f, target, mesh.face_areas(), fixed, &moving, options.step);
+        let step = flow_step(
+            mesh,
+            &mut f,
+            target,
+            mesh.face_areas(),
+            fixed,
+            &moving,
+            options.step,
+        );
         let next = step.energy_after.sqrt();
         let record = IterationRecord {
             iteration,
@@ -108,5 +122,9 @@ pub fn reconstruct(
             break;
         }
     }
-    Reconstruction { map: f, initial_mu_residual_l2: initial, history }
+    Reconstruction {
+        map: f,
+        initial_mu_residual_l2: initial,
+        history,
+    }
 }

@@ -17,7 +17,10 @@ pub struct StepOptions {
 
 impl Default for StepOptions {
     fn default() -> Self {
-        Self { threshold_fraction: 0.5, max_step: 1e3 }
+        Self {
+            threshold_fraction: 0.5,
+            max_step: 1e3,
+        }
     }
 }
 
@@ -106,7 +109,10 @@ pub fn adaptive_step(
             .map(|((line, &mu), &w)| w * (line.sigma(t) - mu).norm_sqr())
             .sum()
     };
-    let t_threshold = lines.iter().map(FaceLine::first_fold).fold(f64::INFINITY, f64::min);
+    let t_threshold = lines
+        .iter()
+        .map(FaceLine::first_fold)
+        .fold(f64::INFINITY, f64::min);
     let energy_before = energy(0.0);
     let cap = (options.threshold_fraction * t_threshold).min(options.max_step);
     let mut t = minimize_on_ladder(&energy, cap, energy_before);
@@ -114,7 +120,12 @@ pub fn adaptive_step(
         t *= 0.5;
     }
     let energy_after = if t > 0.0 { energy(t) } else { energy_before };
-    AdaptiveStep { t, t_threshold, energy_before, energy_after }
+    AdaptiveStep {
+        t,
+        t_threshold,
+        energy_before,
+        energy_after,
+    }
 }
 
 /// Rungs `cap · r^k`, `r = 2^{-1/2}`, down to `cap · 2^{-30}`.
@@ -125,7 +136,13 @@ fn minimize_on_ladder(energy: &impl Fn(f64) -> f64, cap: f64, energy_at_zero: f6
     if !(cap > 0.0) {
         return 0.0;
     }
-    let rung = |k: i32| if k < 0 { cap } else { cap * 0.5f64.powf(0.5 * k as f64) };
+    let rung = |k: i32| {
+        if k < 0 {
+            cap
+        } else {
+            cap * 0.5f64.powf(0.5 * k as f64)
+        }
+    };
     let values: Vec<f64> = (0..LADDER_RUNGS).map(|k| energy(rung(k))).collect();
     let (best, &best_value) = values
         .iter()
@@ -137,7 +154,11 @@ fn minimize_on_ladder(energy: &impl Fn(f64) -> f64, cap: f64, energy_at_zero: f6
     }
     let best = best as i32;
     let hi = rung(best - 1);
-    let lo = if best + 1 < LADDER_RUNGS { rung(best + 1) } else { 0.0 };
+    let lo = if best + 1 < LADDER_RUNGS {
+        rung(best + 1)
+    } else {
+        0.0
+    };
     let t = golden_section(energy, lo, hi);
     if energy(t) < best_value {
         t
@@ -195,7 +216,13 @@ pub fn flow_step(
         .iter()
         .zip(target)
         .zip(weights)
-        .map(|((d, &mu), &w)| if w > 0.0 { mu - d.mu() } else { C64::new(0.0, 0.0) })
+        .map(|((d, &mu), &w)| {
+            if w > 0.0 {
+                mu - d.mu()
+            } else {
+                C64::new(0.0, 0.0)
+            }
+        })
         .collect();
     let fdot = flow_direction(mesh, f, &nu, fixed, moving);
     let step = adaptive_step(mesh, f, &fdot, target, weights, options);
@@ -239,7 +266,11 @@ mod tests {
             mesh.face_areas(),
             StepOptions::default(),
         );
-        assert!((step.t_threshold - 1.0).abs() < 1e-14, "{}", step.t_threshold);
+        assert!(
+            (step.t_threshold - 1.0).abs() < 1e-14,
+            "{}",
+            step.t_threshold
+        );
     }
 
     #[test]
@@ -249,7 +280,14 @@ mod tests {
         let f = mesh.source_points();
         let fdot: Vec<C64> = f.iter().map(|z| z.conj()).collect();
         let target = vec![C64::new(0.3, 0.0); mesh.num_faces()];
-        let step = adaptive_step(&mesh, &f, &fdot, &target, mesh.face_areas(), StepOptions::default());
+        let step = adaptive_step(
+            &mesh,
+            &f,
+            &fdot,
+            &target,
+            mesh.face_areas(),
+            StepOptions::default(),
+        );
         assert!((step.t - 0.3).abs() < 1e-8, "t = {}", step.t);
         assert!(step.energy_after < 1e-14 && step.energy_before > 0.3);
         // The family folds at t = 1 (σ = 1); the cap is half of it.
@@ -263,7 +301,14 @@ mod tests {
         let f = mesh.source_points();
         let fdot: Vec<C64> = f.iter().map(|z| z.conj()).collect();
         let target = vec![C64::new(0.9, 0.0); mesh.num_faces()];
-        let step = adaptive_step(&mesh, &f, &fdot, &target, mesh.face_areas(), StepOptions::default());
+        let step = adaptive_step(
+            &mesh,
+            &f,
+            &fdot,
+            &target,
+            mesh.face_areas(),
+            StepOptions::default(),
+        );
         assert!(step.t <= 0.5 * step.t_threshold && step.t > 0.49);
         assert_eq!(count_flipped(&mesh, &moved(&f, &fdot, step.t)), 0);
     }

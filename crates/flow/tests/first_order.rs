@@ -17,11 +17,16 @@ fn centroid(mesh: &TriMesh, t: usize) -> C64 {
 /// Area-weighted relative L2 error of the finite-difference μ change against ν.
 fn first_order_error(mesh: &TriMesh, t: f64) -> f64 {
     let f = AnalyticMap::Quadratic.apply(&mesh.source_points());
-    let nu: Vec<C64> = (0..mesh.num_faces()).map(|k| smooth_nu(centroid(mesh, k))).collect();
+    let nu: Vec<C64> = (0..mesh.num_faces())
+        .map(|k| smooth_nu(centroid(mesh, k)))
+        .collect();
     let moving = vec![true; mesh.num_vertices()];
     let fdot = flow_direction(mesh, &f, &nu, FixedPoints::at_zero_and_one(mesh), &moving);
     let moved: Vec<C64> = f.iter().zip(&fdot).map(|(&v, &d)| v + t * d).collect();
-    let (before, after) = (beltrami_coefficients(mesh, &f), beltrami_coefficients(mesh, &moved));
+    let (before, after) = (
+        beltrami_coefficients(mesh, &f),
+        beltrami_coefficients(mesh, &moved),
+    );
     let (mut err, mut norm) = (0.0, 0.0);
     for k in 0..mesh.num_faces() {
         let a = mesh.face_areas()[k];
@@ -36,18 +41,33 @@ fn finite_difference_of_mu_tends_to_nu_and_the_error_shrinks_with_h() {
     let steps = [1e-2, 1e-3, 1e-4, 1e-5];
     let sizes = [8, 16, 32, 64];
     eprintln!("relative L2 error of (mu(f + t fdot) - mu(f))/t against nu");
-    eprintln!("{:>8} {}", "grid", steps.map(|t| format!("{:>12}", format!("t={t:.0e}"))).join(""));
+    eprintln!(
+        "{:>8} {}",
+        "grid",
+        steps
+            .map(|t| format!("{:>12}", format!("t={t:.0e}")))
+            .join("")
+    );
     let mut limits = Vec::new();
     for n in sizes {
         let mesh = grid(n);
         let row: Vec<f64> = steps.iter().map(|&t| first_order_error(&mesh, t)).collect();
-        eprintln!("{:>8} {}", format!("{0}x{0}", n + 1), row.iter().map(|e| format!("{e:>12.3e}")).collect::<String>());
+        eprintln!(
+            "{:>8} {}",
+            format!("{0}x{0}", n + 1),
+            row.iter()
+                .map(|e| format!("{e:>12.3e}"))
+                .collect::<String>()
+        );
         // As t → 0 the finite difference settles: the last two columns agree closely.
         assert!((row[2] - row[3]).abs() < 0.02 * row[3] + 1e-6, "{row:?}");
         limits.push(row[3]);
     }
     for pair in limits.windows(2) {
-        assert!(pair[1] < 0.75 * pair[0], "error does not shrink with h: {limits:?}");
+        assert!(
+            pair[1] < 0.75 * pair[0],
+            "error does not shrink with h: {limits:?}"
+        );
     }
     assert!(limits[3] < 0.05, "{limits:?}");
 }

@@ -12,12 +12,25 @@ fn run(mesh: &TriMesh, truth: &[C64]) -> (Vec<C64>, Reconstruction) {
         &target,
         fixed,
         &ReconstructOptions::default(),
-        |r| eprintln!("  iteration {:3}  residual {:.3e}  t {:.3}", r.iteration, r.mu_residual_l2, r.t),
+        |r| {
+            eprintln!(
+                "  iteration {:3}  residual {:.3e}  t {:.3}",
+                r.iteration, r.mu_residual_l2, r.t
+            )
+        },
     );
     assert!((mu_residual_l2(mesh, &result.map, &target) - result.mu_residual_l2()).abs() < 1e-12);
     assert_eq!(count_flipped(mesh, &result.map), 0);
-    assert_eq!(result.map[fixed.p], C64::new(0.0, 0.0), "fixed point p moved");
-    assert_eq!(result.map[fixed.q], C64::new(1.0, 0.0), "fixed point q moved");
+    assert_eq!(
+        result.map[fixed.p],
+        C64::new(0.0, 0.0),
+        "fixed point p moved"
+    );
+    assert_eq!(
+        result.map[fixed.q],
+        C64::new(1.0, 0.0),
+        "fixed point q moved"
+    );
     (target, result)
 }
 
@@ -28,16 +41,28 @@ fn reconstruct_65_recovers_a_known_diffeomorphism() {
     assert_eq!(count_flipped(&mesh, &truth), 0);
     let (target, result) = run(&mesh, &truth);
     let max_mu = target.iter().map(|m| m.norm()).fold(0.0, f64::max);
-    assert!(max_mu > 0.4, "the test map must be distorted: max |μ| = {max_mu}");
+    assert!(
+        max_mu > 0.4,
+        "the test map must be distorted: max |μ| = {max_mu}"
+    );
     let (start, end) = (result.initial_mu_residual_l2, result.mu_residual_l2());
-    let map_error = result.map.iter().zip(&truth).map(|(f, g)| (f - g).norm()).fold(0.0, f64::max);
+    let map_error = result
+        .map
+        .iter()
+        .zip(&truth)
+        .map(|(f, g)| (f - g).norm())
+        .fold(0.0, f64::max);
     eprintln!(
         "65x65 bump map: residual {start:.3e} -> {end:.3e} in {} iterations, max |f - truth| {map_error:.3e}",
         result.history.len()
     );
     assert!(end < start / 100.0, "residual {start:e} -> {end:e}");
     assert!(map_error < 1e-4, "max |f - truth| = {map_error:e}");
-    assert!(result.history.len() <= 25, "{} iterations", result.history.len());
+    assert!(
+        result.history.len() <= 25,
+        "{} iterations",
+        result.history.len()
+    );
 }
 
 /// On D alone, μ fixes a map only up to a conformal map of its image; the flow picks the one

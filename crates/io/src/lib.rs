@@ -1,1 +1,96 @@
-//! File formats of bhf-stitch (stub; being written).
+//! File formats of bhf-stitch: triangle meshes with point and cell data, in and out of VTK
+//! files for ParaView, and atomic writes for every file the project produces.
+//!
+//! * [`read_mesh`] reads legacy `.vtk` (ASCII or binary; POLYDATA or UNSTRUCTURED_GRID),
+//!   XML `.vtp` (PolyData) and XML `.vtu` (UnstructuredGrid) into a [`MeshData`], checking
+//!   everything a caller would otherwise trip over (cell kinds, point ids, finite
+//!   coordinates, array lengths). Every failure is an [`IoError`] naming the file.
+//! * [`write_mesh`] writes a [`MeshData`] as `.vtp` (XML PolyData, inline base64 binary) or
+//!   `.vtk` (legacy big-endian binary), with `f64` values, so a round trip is bit-exact (but see the limits below).
+//! * [`write_atomic`] writes any bytes (JSON summaries, PNG images) so that a reader never sees
+//!   a half-written file and a failed write leaves nothing behind; [`write_mesh`] uses it too.
+//!
+//! Parsing and encoding are done by vtkio 0.6.3, with its gaps filled here: binary XML data
+//! is decoded by this crate (vtkio cannot read ParaView's default appended, zlib-compressed
+//! output), arrays vtkio drops silently become errors, and vtkio's panics on corrupt input
+//! are caught. It depends on no other bhf crate, so any of them may use it.
+//!
+//! Known limits, all from vtkio's legacy parser: legacy files of version 5.x (ParaView's
+//! default legacy output since 5.9) are refused with advice to use `.vtp` or legacy 4.2; and
+//! in a *binary* legacy file, an array whose first byte of data is 9, 10, 13 or 32 is misread
+//! without notice, because vtkio skips whitespace before binary data (for the `f64` arrays this
+//! crate writes: a first value in [2^-511, 2^-495) or in [2^-879, 2^-799)). ParaView reads
+//! such files correctly; prefer `.vtp` where bit-exact re-reading matters.
+
+mod assemble;
+mod atomic;
+mod error;
+mod format;
+mod legacy_read;
+mod mesh_data;
+mod panic_guard;
+mod vtk_write;
+mod xml_prep;
+mod xml_read;
+mod xml_text;
+
+use std::path::Path;
+
+pub use atomic::write_atomic;
+pub use error::IoError;
+pub use mesh_data::{DataArray, MeshData};
+
+use format::Format;
+
+/// Reads the mesh in the file at `path`; the extension picks the format.
+///
+/// * `.vtk`: legacy VTK up to version 4.2, ASCII or binary, POLYDATA or UNSTRUCTURED_GRID.
+/// * `.vtp`: XML PolyData; `.vtu`: XML UnstructuredGrid. Arrays may be ascii, inline base64,
+///   or appended (raw or base64), binary data uncompressed or zlib-compressed, with 32- or
+///   64-bit headers, either byte order. One piece per file.
+///
+/// Cells: triangles (and 3-point polygons) become [`MeshData::triangles`]; lines and polylines
+/// become [`MeshData::lines`]; vertex cells are ignored; triangle strips are split into
+/// triangles (each taking its strip's cell data; the degenerate triangles that stitch a strip
+/// are dropped). Any other cell (a quad, a tetrahedron, ...) is an error. Cell data keeps the
+/// triangles' tuples only, in the order the triangles come.
+///
+/// Data: every point and cell array, FIELD arrays included, converted to `f64` (integers and
+/// `f32` widen exactly); the array marked as texture coordinates (2 or 3 components) sets
+/// [`MeshData::tcoords`]. Lookup tables and dataset-level field data (such as a time value)
+/// are not part of a mesh and are skipped.
+///
+/// Errors (each naming `path` and the problem): unknown extension, unreadable file, truncated
+/// or corrupt content, a cell that is not a triangle, a line or a vertex, a point id out of
+/// range, a non-finite coordinate, an array whose length does not match the points (or cells).
+pub fn read_mesh(path: &Path) -> Result<MeshData, IoError> {
+    let fail = |problem: String| IoError::new(path, problem);
+    let format = Format::from_path(path).map_err(fail)?;
+    let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
+    match format {
+        Format::Legacy => legacy_read::read(&bytes),
+        Format::XmlPolyData | Format::XmlUnstructuredGrid => xml_read::read(&bytes, format),
+    }
+    .map_err(fail)
+}
+
+/// Writes `mesh` to `path`, atomically (see [`write_atomic`]); the extension picks the format.
+///
+/// * `.vtp`: XML PolyData, version 1.0, inline base64 binary, little-endian, uncompressed.
+/// * `.vtk`: legacy VTK 4.2 POLYDATA, big-endian binary.
+///
+/// Points and values are written as `f64`, ids as 64-bit (XML) or 32-bit (legacy) integers.
+/// Point arrays with 1 component are Scalars, with 3 components Vectors, the one named by
+/// [`MeshData::tcoords`] is TCoords; ParaView lists all by name. Since VTK numbers line cells
+/// before triangles, cell arrays hold NaN for each line, then the triangles' values (reading
+/// the file back drops the lines' part again).
+///
+/// The mesh is checked first, and nothing is written if a check fails: finite points, ids in
+/// range, lines of 2+ points, array lengths, unique names, a `tcoords` array of 2 or 3
+/// components, and for `.vtk` array names without spaces.
+pub fn write_mesh(path: &Path, mesh: &MeshData) -> Result<(), IoError> {
+    let fail = |problem: String| IoError::new(path, problem);
+    let format = Format::from_path(path).map_err(fail)?;
+    let bytes = vtk_write::encode(mesh, format).map_err(fail)?;
+    write_atomic(path, &bytes)
+}

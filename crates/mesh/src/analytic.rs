@@ -40,7 +40,9 @@ impl FromStr for AnalyticMap {
         match s {
             "bump" => Ok(Self::Bump),
             "quadratic" => Ok(Self::Quadratic),
-            _ => Err(format!("unknown analytic map '{s}' (known: bump, quadratic)")),
+            _ => Err(format!(
+                "unknown analytic map '{s}' (known: bump, quadratic)"
+            )),
         }
     }
 }

@@ -8,7 +8,11 @@ pub enum MeshError {
     #[error("point {0} has a non-finite coordinate")]
     NonFinitePoint(usize),
     #[error("face {face} refers to vertex {vertex}, but there are only {count} vertices")]
-    VertexOutOfRange { face: usize, vertex: usize, count: usize },
+    VertexOutOfRange {
+        face: usize,
+        vertex: usize,
+        count: usize,
+    },
     #[error("face {0} repeats a vertex")]
     RepeatedVertex(usize),
     #[error("face {0} has zero area")]

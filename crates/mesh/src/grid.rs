@@ -12,7 +12,9 @@ pub fn grid(n: usize) -> TriMesh {
     assert!(n > 0, "a grid needs at least one cell");
     let side = n + 1;
     let coord = |i: usize| -1.0 + 2.0 * i as f64 / n as f64;
-    let positions = (0..side * side).map(|k| [coord(k % side), coord(k / side), 0.0]).collect();
+    let positions = (0..side * side)
+        .map(|k| [coord(k % side), coord(k / side), 0.0])
+        .collect();
     let mut faces = Vec::with_capacity(2 * n * n);
     for j in 0..n {
         for i in 0..n {

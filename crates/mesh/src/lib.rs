@@ -20,6 +20,7 @@
 //! ```
 
 mod analytic;
+mod dirichlet;
 mod error;
 mod frames;
 mod grid;
@@ -28,6 +29,7 @@ mod plmap;
 mod topology;
 
 pub use analytic::AnalyticMap;
+pub use dirichlet::{DirichletError, DirichletSolver};
 pub use error::MeshError;
 pub use grid::grid;
 pub use mesh::TriMesh;

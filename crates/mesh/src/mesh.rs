@@ -36,7 +36,11 @@ impl TriMesh {
         for (f, face) in faces.iter().enumerate() {
             let p = face.map(|v| positions[v]);
             let longest = longest_edge_squared(&p);
-            let tri = if planar { planar_triangle(p) } else { local_triangle(p) };
+            let tri = if planar {
+                planar_triangle(p)
+            } else {
+                local_triangle(p)
+            };
             let double_area = signed_double_area(&tri);
             if !(double_area.abs() > DEGENERATE_AREA_RATIO * longest) {
                 return Err(MeshError::DegenerateFace(f));
@@ -47,7 +51,14 @@ impl TriMesh {
             source.push(tri);
             areas.push(0.5 * double_area);
         }
-        Ok(Self { positions, faces, topology, source, areas, planar })
+        Ok(Self {
+            positions,
+            faces,
+            topology,
+            source,
+            areas,
+            planar,
+        })
     }
 
     /// Number of vertices `V`.
@@ -92,7 +103,10 @@ impl TriMesh {
 
     /// Vertex positions as `x + iy` (the identity map of a planar domain), `V`.
     pub fn source_points(&self) -> Vec<C64> {
-        self.positions.iter().map(|p| C64::new(p[0], p[1])).collect()
+        self.positions
+            .iter()
+            .map(|p| C64::new(p[0], p[1]))
+            .collect()
     }
 
     /// The vertex nearest to the point `z` of the plane (by `x + iy`).
@@ -111,12 +125,19 @@ fn check_ids_and_coordinates(
     if faces.is_empty() {
         return Err(MeshError::Empty);
     }
-    if let Some(v) = positions.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
+    if let Some(v) = positions
+        .iter()
+        .position(|p| p.iter().any(|c| !c.is_finite()))
+    {
         return Err(MeshError::NonFinitePoint(v));
     }
     for (f, face) in faces.iter().enumerate() {
         if let Some(&vertex) = face.iter().find(|&&v| v >= positions.len()) {
-            return Err(MeshError::VertexOutOfRange { face: f, vertex, count: positions.len() });
+            return Err(MeshError::VertexOutOfRange {
+                face: f,
+                vertex,
+                count: positions.len(),
+            });
         }
         if face[0] == face[1] || face[1] == face[2] || face[0] == face[2] {
             return Err(MeshError::RepeatedVertex(f));
@@ -135,7 +156,12 @@ mod tests {
     use super::*;
 
     fn square_points() -> Vec<[f64; 3]> {
-        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]]
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ]
     }
 
     #[test]
@@ -161,7 +187,11 @@ mod tests {
         );
         assert_eq!(
             TriMesh::new(square_points(), vec![[0, 1, 7]]).unwrap_err(),
-            MeshError::VertexOutOfRange { face: 0, vertex: 7, count: 4 }
+            MeshError::VertexOutOfRange {
+                face: 0,
+                vertex: 7,
+                count: 4
+            }
         );
         assert_eq!(
             TriMesh::new(square_points(), vec![[0, 1, 1]]).unwrap_err(),
@@ -173,12 +203,20 @@ mod tests {
             TriMesh::new(flat, vec![[0, 1, 2], [0, 2, 3]]).unwrap_err(),
             MeshError::DegenerateFace(0)
         );
-        assert_eq!(TriMesh::new(square_points(), vec![]).unwrap_err(), MeshError::Empty);
+        assert_eq!(
+            TriMesh::new(square_points(), vec![]).unwrap_err(),
+            MeshError::Empty
+        );
     }
 
     #[test]
     fn surface_faces_get_positive_local_area() {
-        let p = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.5], [1.0, 1.0, 1.0], [0.0, 1.0, 0.5]];
+        let p = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.5],
+            [1.0, 1.0, 1.0],
+            [0.0, 1.0, 0.5],
+        ];
         let m = TriMesh::new(p, vec![[0, 1, 2], [0, 2, 3]]).unwrap();
         assert!(!m.is_planar());
         assert!(m.face_areas().iter().all(|&a| a > 0.0));

@@ -46,12 +46,18 @@ pub fn differentials(mesh: &TriMesh, f: &[C64]) -> Vec<Differential> {
 
 /// Beltrami coefficient of `f` on every face, `F`.
 pub fn beltrami_coefficients(mesh: &TriMesh, f: &[C64]) -> Vec<C64> {
-    differentials(mesh, f).iter().map(Differential::mu).collect()
+    differentials(mesh, f)
+        .iter()
+        .map(Differential::mu)
+        .collect()
 }
 
 /// Jacobian `J` of `f` on every face, `F`.
 pub fn jacobians(mesh: &TriMesh, f: &[C64]) -> Vec<f64> {
-    differentials(mesh, f).iter().map(Differential::jacobian).collect()
+    differentials(mesh, f)
+        .iter()
+        .map(Differential::jacobian)
+        .collect()
 }
 
 /// Number of faces where `f` is flipped or degenerate (`J ≤ 0`, or not finite).
@@ -72,7 +78,11 @@ pub struct MapQuality {
 
 /// Flipped faces, max and mean `|μ|` of `f`.
 pub fn map_quality(mesh: &TriMesh, f: &[C64]) -> MapQuality {
-    let mut q = MapQuality { flipped_faces: 0, max_abs_mu: 0.0, mean_abs_mu: 0.0 };
+    let mut q = MapQuality {
+        flipped_faces: 0,
+        max_abs_mu: 0.0,
+        mean_abs_mu: 0.0,
+    };
     let mut area = 0.0;
     for (d, &a) in differentials(mesh, f).iter().zip(mesh.face_areas()) {
         if !(d.jacobian() > 0.0) {
@@ -99,7 +109,11 @@ mod tests {
     fn affine_map_has_its_coefficients_on_every_face() {
         let mesh = grid(3);
         let (a, b, c) = (C64::new(1.2, 0.4), C64::new(0.3, -0.2), C64::new(0.5, 0.1));
-        let f: Vec<C64> = mesh.source_points().iter().map(|&z| a * z + b * z.conj() + c).collect();
+        let f: Vec<C64> = mesh
+            .source_points()
+            .iter()
+            .map(|&z| a * z + b * z.conj() + c)
+            .collect();
         for d in differentials(&mesh, &f) {
             assert!((d.fz - a).norm() < 1e-14 && (d.fzbar - b).norm() < 1e-14);
             assert!((d.jacobian() - (a.norm_sqr() - b.norm_sqr())).abs() < 1e-13);

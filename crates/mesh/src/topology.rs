@@ -27,7 +27,13 @@ impl Topology {
         check_vertices_used(num_vertices, faces)?;
         check_vertex_fans(num_vertices, faces, &face_edges, &edge_faces)?;
         let boundary_loops = trace_boundary_loops(faces, &edges, &face_edges, &edge_faces);
-        Ok(Self { edges, face_edges, edge_faces, boundary_loops, num_vertices })
+        Ok(Self {
+            edges,
+            face_edges,
+            edge_faces,
+            boundary_loops,
+            num_vertices,
+        })
     }
 
     /// Undirected edges `[lo, hi]`, `lo < hi`; shape `E × 2`.
@@ -213,7 +219,9 @@ struct UnionFind {
 
 impl UnionFind {
     fn new(n: usize) -> Self {
-        Self { parent: (0..n).collect() }
+        Self {
+            parent: (0..n).collect(),
+        }
     }
 
     fn find(&mut self, mut x: usize) -> usize {
@@ -270,17 +278,26 @@ mod tests {
     #[test]
     fn three_faces_on_an_edge_are_non_manifold() {
         let faces = vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]];
-        assert_eq!(Topology::new(5, &faces).unwrap_err(), MeshError::NonManifoldEdge(0, 1));
+        assert_eq!(
+            Topology::new(5, &faces).unwrap_err(),
+            MeshError::NonManifoldEdge(0, 1)
+        );
     }
 
     #[test]
     fn bowtie_vertex_is_non_manifold() {
         let faces = vec![[0, 1, 2], [0, 3, 4]];
-        assert_eq!(Topology::new(5, &faces).unwrap_err(), MeshError::NonManifoldVertex(0));
+        assert_eq!(
+            Topology::new(5, &faces).unwrap_err(),
+            MeshError::NonManifoldVertex(0)
+        );
     }
 
     #[test]
     fn unused_vertex_is_reported() {
-        assert_eq!(Topology::new(5, &square()).unwrap_err(), MeshError::IsolatedVertex(4));
+        assert_eq!(
+            Topology::new(5, &square()).unwrap_err(),
+            MeshError::IsolatedVertex(4)
+        );
     }
 }

@@ -1,0 +1,63 @@
+//! The `bhf` command line: parses arguments, reads and checks the input files, runs a job of
+//! the pipeline crates, writes the outputs atomically and a JSON summary.
+//!
+//! Depends on every pipeline crate (`bhf-mesh`, `bhf-flow`, `bhf-io`, …); nothing depends on
+//! it. It holds no numerics of its own: only file conventions, validation and reporting.
+
+mod commands;
+mod map_file;
+mod progress;
+mod summary;
+
+use clap::{Parser, Subcommand};
+
+/// Landmark-matching parameterizations by Beltrami holomorphic flow.
+#[derive(Debug, Parser)]
+#[command(name = "bhf", version, about)]
+pub struct Cli {
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long, global = true)]
+    pub threads: Option<usize>,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Write the regular triangulated grid on [-1,1]² ((N+1)² points, CCW triangles).
+    Grid(commands::grid::GridArgs),
+    /// Rebuild a map from the cell array `mu` of a planar mesh by the exact BHF.
+    Reconstruct(commands::reconstruct::ReconstructArgs),
+    /// Time the dense BHF direction on regular grids, one thread and all threads.
+    Bench(commands::bench::BenchArgs),
+}
+
+/// Runs one parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    init_logging();
+    if let Some(threads) = cli.threads {
+        anyhow::ensure!(threads > 0, "--threads must be at least 1");
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global()?;
+    }
+    match cli.command {
+        Command::Grid(args) => commands::grid::run(&args),
+        Command::Reconstruct(args) => commands::reconstruct::run(&args),
+        Command::Bench(args) => commands::bench::run(&args),
+    }
+}
+
+fn init_logging() {
+    let filter = tracing_subscriber::EnvFilter::try_from_env("BHF_LOG")
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
+}
+
+/// Paths printed in messages the way the user typed them.
+pub(crate) fn shown(path: &std::path::Path) -> String {
+    path.display().to_string()
+}

@@ -1,0 +1,58 @@
+//! Atomic file replacement: readers of `path` see the old file or the complete new one, never a
+//! partial write, and a failed write leaves nothing behind.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::error::IoError;
+
+/// Writes `bytes` to `path` atomically.
+///
+/// The bytes go to a hidden temporary file in the same directory (`.NAME.XXXXXX.tmp`), which is
+/// flushed to disk and then renamed over `path`. On any error the temporary file is removed and
+/// `path` is untouched (an existing file there keeps its old content). The new file gets the
+/// usual permissions (`0o666` less the umask on Unix), not the private ones of a temporary file.
+///
+/// Errors name `path`: a missing directory, a directory at `path`, no permission, a full disk.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    let fail = |what: &str, e: std::io::Error| IoError::new(path, format!("{what}: {e}"));
+    let file_name = path
+        .file_name()
+        .ok_or_else(|| IoError::new(path, "the path does not name a file"))?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(IoError::new(
+            path,
+            format!("the directory {} does not exist", dir.display()),
+        ));
+    }
+    let mut prefix = std::ffi::OsString::from(".");
+    prefix.push(file_name);
+    prefix.push(".");
+    let mut tmp = temp_builder(&prefix)
+        .tempfile_in(dir)
+        .map_err(|e| fail("cannot create a temporary file beside it", e))?;
+    tmp.write_all(bytes)
+        .map_err(|e| fail("cannot write the temporary file", e))?;
+    tmp.as_file()
+        .sync_all()
+        .map_err(|e| fail("cannot flush the temporary file to disk", e))?;
+    // On failure `persist` hands the temporary file back inside the error; dropping it deletes it.
+    tmp.persist(path)
+        .map_err(|e| fail("cannot move the finished file into place", e.error))?;
+    Ok(())
+}
+
+fn temp_builder(prefix: &std::ffi::OsStr) -> tempfile::Builder<'_, 'static> {
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(prefix).suffix(".tmp");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    builder
+}

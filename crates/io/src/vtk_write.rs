@@ -1,0 +1,192 @@
+//! [`MeshData`] → vtkio's model → bytes of a `.vtp` (XML, inline base64, uncompressed) or a
+//! `.vtk` (legacy, big-endian binary), all coordinates and values as `f64`.
+//!
+//! Compression is never used: vtkio 0.6.3's compressed output is not in VTK's block format,
+//! and vtkio itself cannot read it back.
+
+use vtkio::model::{
+    Attribute, Attributes, ByteOrder, DataArray as VtkArray, DataSet, ElementType, FieldArray,
+    IOBuffer, PolyDataPiece, Version, VertexNumbers, Vtk,
+};
+
+use crate::error::Problem;
+use crate::format::Format;
+use crate::panic_guard::catch_vtkio_panic;
+use crate::{DataArray, MeshData};
+
+/// The file content for `mesh` in `format`, after checking the mesh can be written faithfully.
+pub(crate) fn encode(mesh: &MeshData, format: Format) -> Problem<Vec<u8>> {
+    mesh.validate()?;
+    let legacy = match format {
+        Format::Legacy => true,
+        Format::XmlPolyData => false,
+        Format::XmlUnstructuredGrid => {
+            return Err("writing .vtu is not supported; write .vtp or .vtk".into())
+        }
+    };
+    check_names(mesh, legacy)?;
+    let vtk = to_model(mesh, legacy);
+    let mut out = Vec::new();
+    let written = catch_vtkio_panic("encoding the mesh", || {
+        if legacy {
+            vtk.write_legacy(&mut out)
+        } else {
+            vtk.write_xml(&mut out)
+        }
+    })?;
+    written.map_err(|e| format!("vtkio could not encode the mesh: {e}"))?;
+    Ok(out)
+}
+
+/// Legacy headers are whitespace-separated words, so names there must be one word.
+fn check_names(mesh: &MeshData, legacy: bool) -> Problem<()> {
+    let arrays = mesh.point_data.iter().map(|a| ("point", a));
+    for (kind, a) in arrays.chain(mesh.cell_data.iter().map(|a| ("cell", a))) {
+        let name = &a.name;
+        if name.chars().any(char::is_control) {
+            return Err(format!(
+                "{kind} array '{name}' has a control character in its name"
+            ));
+        }
+        if legacy && (name.is_empty() || name.chars().any(char::is_whitespace)) {
+            return Err(format!(
+                "{kind} array '{name}' cannot be named in a legacy .vtk file (names there must \
+                 be non-empty and without spaces); write .vtp or rename it"
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn to_model(mesh: &MeshData, legacy: bool) -> Vtk {
+    let points: Vec<f64> = mesh.points.iter().flatten().copied().collect();
+    let lines = mesh.lines.iter().map(Vec::as_slice);
+    let triangles = mesh.triangles.iter().map(|t| t.as_slice());
+    let piece = PolyDataPiece {
+        points: IOBuffer::F64(points),
+        lines: topology(lines, legacy),
+        polys: topology(triangles, legacy),
+        data: Attributes {
+            point: point_attributes(mesh, legacy),
+            cell: cell_attributes(mesh, legacy),
+        },
+        ..Default::default()
+    };
+    Vtk {
+        // 4.2 is the last legacy version with the cell layout ParaView and vtkio share;
+        // XML 1.0 is the first with the 64-bit headers vtkio writes.
+        version: if legacy {
+            Version::new((4, 2))
+        } else {
+            Version::new((1, 0))
+        },
+        title: "bhf-stitch mesh".to_string(),
+        // Legacy binary is big-endian by definition; XML states its order, so native is fine.
+        byte_order: if legacy {
+            ByteOrder::BigEndian
+        } else {
+            ByteOrder::LittleEndian
+        },
+        data: DataSet::inline(piece),
+        file_path: None,
+    }
+}
+
+/// Cells as vtkio wants them per format, or `None` for an empty section.
+fn topology<'a>(
+    cells: impl ExactSizeIterator<Item = &'a [usize]>,
+    legacy: bool,
+) -> Option<VertexNumbers> {
+    let num_cells = cells.len();
+    if num_cells == 0 {
+        return None;
+    }
+    if legacy {
+        // Ids fit: validation capped the point count at u32::MAX.
+        let mut vertices = Vec::new();
+        for cell in cells {
+            vertices.push(cell.len() as u32);
+            vertices.extend(cell.iter().map(|&i| i as u32));
+        }
+        let num_cells = num_cells as u32;
+        Some(VertexNumbers::Legacy {
+            num_cells,
+            vertices,
+        })
+    } else {
+        let mut connectivity = Vec::new();
+        let mut offsets = Vec::with_capacity(num_cells);
+        for cell in cells {
+            connectivity.extend(cell.iter().map(|&i| i as u64));
+            offsets.push(connectivity.len() as u64);
+        }
+        Some(VertexNumbers::XML {
+            connectivity,
+            offsets,
+        })
+    }
+}
+
+fn point_attributes(mesh: &MeshData, legacy: bool) -> Vec<Attribute> {
+    let is_tcoords = |a: &DataArray| mesh.tcoords.as_deref() == Some(a.name.as_str());
+    let arrays = mesh
+        .point_data
+        .iter()
+        .map(|a| (a, a.values.clone(), is_tcoords(a)));
+    attributes(arrays, legacy)
+}
+
+/// VTK orders cells verts, lines, polys: line cells come first and get NaN, since the mesh's
+/// cell data describes triangles only.
+fn cell_attributes(mesh: &MeshData, legacy: bool) -> Vec<Attribute> {
+    let arrays = mesh.cell_data.iter().map(|a| {
+        let mut values = vec![f64::NAN; mesh.lines.len() * a.components];
+        values.extend_from_slice(&a.values);
+        (a, values, false)
+    });
+    attributes(arrays, legacy)
+}
+
+/// 1-component arrays become Scalars, 3-component ones Vectors and the tcoords array TCoords;
+/// ParaView lists all arrays by name whatever their role. VTK's legacy reader keeps only the
+/// first SCALARS and the first VECTORS of a section, so in `.vtk` files those roles go to the
+/// first such array only, and every other array goes into a FIELD of its own (always read),
+/// so the arrays keep their order.
+fn attributes<'a>(
+    arrays: impl Iterator<Item = (&'a DataArray, Vec<f64>, bool)>,
+    legacy: bool,
+) -> Vec<Attribute> {
+    let mut out = Vec::new();
+    let (mut have_scalars, mut have_vectors) = (false, false);
+    for (a, values, is_tcoords) in arrays {
+        let n = a.components as u32;
+        let elem = match n {
+            _ if is_tcoords => ElementType::TCoords(n),
+            1 if !(legacy && have_scalars) => {
+                have_scalars = true;
+                ElementType::Scalars {
+                    num_comp: 1,
+                    lookup_table: None,
+                }
+            }
+            3 if !(legacy && have_vectors) => {
+                have_vectors = true;
+                ElementType::Vectors
+            }
+            _ if legacy => {
+                out.push(Attribute::Field {
+                    name: "FieldData".to_string(),
+                    data_array: vec![FieldArray::new(a.name.clone(), n).with_data(values)],
+                });
+                continue;
+            }
+            _ => ElementType::Generic(n),
+        };
+        out.push(Attribute::DataArray(VtkArray {
+            name: a.name.clone(),
+            elem,
+            data: IOBuffer::F64(values),
+        }));
+    }
+    out
+}
