@@ -219,3 +219,39 @@ fn reconstruct_of_a_tiny_valid_file_succeeds() {
     assert_eq!(json(&out.stdout)["flipped_faces"], 0);
     assert_eq!(read_mesh(&output).unwrap().triangles.len(), 2);
 }
+
+#[test]
+fn output_bytes_do_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in.vtp");
+    assert!(bhf(&[
+        "grid",
+        "--n",
+        "16",
+        "--mu-of",
+        "quadratic",
+        "--output",
+        path_str(&input)
+    ])
+    .status
+    .success());
+    let run = |threads: &str| {
+        let output = dir.path().join(format!("out_{threads}.vtp"));
+        let out = bhf(&[
+            "--threads",
+            threads,
+            "reconstruct",
+            "--input",
+            path_str(&input),
+            "--output",
+            path_str(&output),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::read(output).unwrap()
+    };
+    assert_eq!(run("1"), run("2"));
+}

@@ -57,6 +57,16 @@ fn init_logging() {
         .try_init();
 }
 
+/// Creates the folder an output file goes into, so `--output out/x.vtp` works on a fresh
+/// checkout.
+pub(crate) fn create_parent(path: &std::path::Path) -> anyhow::Result<()> {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow::anyhow!("{}: cannot create its folder: {e}", shown(path))),
+        _ => Ok(()),
+    }
+}
+
 /// Paths printed in messages the way the user typed them.
 pub(crate) fn shown(path: &std::path::Path) -> String {
     path.display().to_string()

@@ -9,6 +9,7 @@ use std::path::Path;
 pub fn emit(summary: &impl Serialize, path: Option<&Path>) -> Result<()> {
     let text = serde_json::to_string_pretty(summary)? + "\n";
     if let Some(path) = path {
+        crate::create_parent(path)?;
         bhf_io::write_atomic(path, text.as_bytes())?;
     }
     print!("{text}");

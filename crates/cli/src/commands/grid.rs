@@ -45,6 +45,7 @@ pub fn run(args: &GridArgs) -> Result<()> {
         ));
         data.point_data.push(complex_array("f_true", &truth, 3));
     }
+    crate::create_parent(&args.output)?;
     bhf_io::write_mesh(&args.output, &data)?;
     tracing::info!(
         "wrote {}: {} points, {} triangles",

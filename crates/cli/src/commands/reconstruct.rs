@@ -77,6 +77,7 @@ pub fn run(args: &ReconstructArgs) -> Result<()> {
         &result.map,
         vec![complex_array("mu_target", &target, 2)],
     );
+    crate::create_parent(&args.output)?;
     bhf_io::write_mesh(&args.output, &out)?;
     let summary = Summary {
         command: "reconstruct",
