@@ -1,0 +1,1 @@
+//! Figures (stub; being written).
