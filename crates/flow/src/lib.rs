@@ -30,4 +30,4 @@ pub use direction::{flow_direction, FixedPoints};
 pub use reconstruct::{
     mu_residual_l2, reconstruct, IterationRecord, ReconstructOptions, Reconstruction,
 };
-pub use step::{adaptive_step, flow_step, AdaptiveStep, StepOptions};
+pub use step::{adaptive_step, flow_step, fold_threshold, AdaptiveStep, StepOptions};

@@ -96,11 +96,7 @@ pub fn adaptive_step(
     weights: &[f64],
     options: StepOptions,
 ) -> AdaptiveStep {
-    let lines: Vec<FaceLine> = differentials(mesh, f)
-        .into_iter()
-        .zip(differentials(mesh, fdot))
-        .map(|(at, slope)| FaceLine { at, slope })
-        .collect();
+    let lines = face_lines(mesh, f, fdot);
     let energy = |t: f64| -> f64 {
         lines
             .iter()
@@ -126,6 +122,27 @@ pub fn adaptive_step(
         energy_before,
         energy_after,
     }
+}
+
+fn face_lines(mesh: &TriMesh, f: &[C64], fdot: &[C64]) -> Vec<FaceLine> {
+    differentials(mesh, f)
+        .into_iter()
+        .zip(differentials(mesh, fdot))
+        .map(|(at, slope)| FaceLine { at, slope })
+        .collect()
+}
+
+fn first_fold(lines: &[FaceLine]) -> f64 {
+    lines
+        .iter()
+        .map(FaceLine::first_fold)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The first `t > 0` at which some face of `f + t·direction` has zero Jacobian (`∞` if none):
+/// every `t` below it keeps the map a diffeomorphism. `f`, `direction`: `V` values.
+pub fn fold_threshold(mesh: &TriMesh, f: &[C64], direction: &[C64]) -> f64 {
+    first_fold(&face_lines(mesh, f, direction))
 }
 
 /// Rungs `cap · r^k`, `r = 2^{-1/2}`, down to `cap · 2^{-30}`.

@@ -14,6 +14,10 @@ pub enum AnalyticMap {
     /// `z + 0.1 z² + 0.2 z̄ + 0.08i z̄²`: smooth on `[-1,1]²` (max `|μ| ≈ 0.35`) but not
     /// conformal outside it.
     Quadratic,
+    /// Two overlapping swirls (each circle about a centre turned by an angle that varies with
+    /// its radius), identity near the boundary: a diffeomorphism of `[-1,1]²` onto itself with
+    /// max `|μ| ≈ 0.7`, the "highly distorted diffeomorphism" of the paper's §5.1.
+    Distorted,
 }
 
 impl AnalyticMap {
@@ -23,6 +27,10 @@ impl AnalyticMap {
             Self::Bump => bump(z),
             Self::Quadratic => {
                 z + 0.1 * z * z + 0.2 * z.conj() + C64::new(0.0, 0.08) * z.conj() * z.conj()
+            }
+            Self::Distorted => {
+                let first = swirl(z, C64::new(-0.2, 0.1), 0.75, 1.0);
+                swirl(first, C64::new(0.35, -0.25), 0.55, -0.8)
             }
         }
     }
@@ -56,6 +64,17 @@ fn bump(z: C64) -> C64 {
     z + b * (0.45 * z.conj() + C64::new(0.0, 0.25) * z.conj() * z.conj() + 0.15 * z * z)
 }
 
+/// Turns the circle of radius `r < radius` about `centre` by `angle (1 − r²/radius²)²`: a
+/// diffeomorphism for any angle (each circle maps to itself), the identity outside the disk.
+fn swirl(z: C64, centre: C64, radius: f64, angle: f64) -> C64 {
+    let d = z - centre;
+    let rho2 = d.norm_sqr() / (radius * radius);
+    if rho2 >= 1.0 {
+        return z;
+    }
+    centre + d * C64::from_polar(1.0, angle * (1.0 - rho2).powi(2))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -64,10 +83,16 @@ mod tests {
     #[test]
     fn both_maps_are_distorted_diffeomorphisms_of_the_grid() {
         let mesh = grid(32);
-        for (map, least_max_mu) in [(AnalyticMap::Bump, 0.4), (AnalyticMap::Quadratic, 0.3)] {
+        for (map, least_max_mu) in [
+            (AnalyticMap::Bump, 0.4),
+            (AnalyticMap::Quadratic, 0.3),
+            (AnalyticMap::Distorted, 0.7),
+        ] {
             let f = map.apply(&mesh.source_points());
             assert_eq!(count_flipped(&mesh, &f), 0);
-            assert!(map_quality(&mesh, &f).max_abs_mu > least_max_mu);
+            let q = map_quality(&mesh, &f);
+            eprintln!("{map:?}: max |mu| {:.3}", q.max_abs_mu);
+            assert!(q.max_abs_mu > least_max_mu);
         }
     }
 

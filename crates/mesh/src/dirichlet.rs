@@ -12,9 +12,9 @@ use thiserror::Error;
 pub enum DirichletError {
     #[error("no node is fixed: the Dirichlet problem needs boundary values")]
     NothingFixed,
-    #[error("edge {0} has a non-finite or negative weight {1}")]
+    #[error("edge {0} has a non-finite weight {1}")]
     BadWeight(usize, f64),
-    #[error("a group of free nodes is connected to no fixed node (the system is singular)")]
+    #[error("the system is not positive definite (free nodes cut off from every fixed node, or weights too negative)")]
     Singular,
 }
 
@@ -30,8 +30,9 @@ pub struct DirichletSolver {
 }
 
 impl DirichletSolver {
-    /// `edges` are `(a, b, w)` with `w ≥ 0` over nodes `0..fixed.len()`; `fixed` flags the
-    /// nodes with given values.
+    /// `edges` are `(a, b, w)` over nodes `0..fixed.len()`; `fixed` flags the nodes with given
+    /// values. Weights may be negative (cotangent and Beltrami stiffness weights are) as long
+    /// as the free block stays positive definite; otherwise the error is `Singular`.
     pub fn new(edges: &[(usize, usize, f64)], fixed: &[bool]) -> Result<Self, DirichletError> {
         if !fixed.iter().any(|&f| f) {
             return Err(DirichletError::NothingFixed);
@@ -47,7 +48,7 @@ impl DirichletSolver {
         let mut matrix = sprs::TriMat::new((count, count));
         let mut boundary = vec![Vec::new(); count];
         for (e, &(a, b, w)) in edges.iter().enumerate() {
-            if !(w.is_finite() && w >= 0.0) {
+            if !w.is_finite() {
                 return Err(DirichletError::BadWeight(e, w));
             }
             for (i, j) in [(a, b), (b, a)] {

@@ -24,6 +24,8 @@ mod dirichlet;
 mod error;
 mod frames;
 mod grid;
+mod laplacian;
+mod lbs;
 mod mesh;
 mod plmap;
 mod topology;
@@ -32,6 +34,8 @@ pub use analytic::AnalyticMap;
 pub use dirichlet::{DirichletError, DirichletSolver};
 pub use error::MeshError;
 pub use grid::grid;
+pub use laplacian::{cotan_weights, dual_edges};
+pub use lbs::{beltrami_weights, LinearBeltramiSolver};
 pub use mesh::TriMesh;
 pub use plmap::{
     beltrami_coefficients, count_flipped, differential, differentials, jacobians, map_quality,

@@ -1,0 +1,350 @@
+//! Algorithm 1 of the paper: inpaint a diffeomorphism into the unknown region from its
+//! Beltrami coefficient.
+
+use crate::{fill_mu, InpaintError, MuFill, Restorer, TvOptions};
+use bhf_flow::{
+    adaptive_step, flow_direction, mu_residual_l2, AdaptiveStep, FixedPoints, StepOptions,
+};
+use bhf_mesh::{
+    beltrami_coefficients, count_flipped, differentials, LinearBeltramiSolver, TriMesh, C64,
+};
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Options of [`inpaint`]; the config file's `[options]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InpaintOptions {
+    pub mu_fill: MuFill,
+    pub tv: TvOptions,
+    pub max_iterations: usize,
+    /// Stop (once the known values are restored) when an iteration lowers the residual by less
+    /// than this fraction of all that the iterations so far have gained.
+    pub stall_tolerance: f64,
+    pub step: StepOptions,
+    /// The two vertices the flow keeps fixed; both must be known (default: a known vertex
+    /// near the middle of the known ones and the known vertex farthest from it).
+    pub fixed: Option<FixedPoints>,
+}
+
+impl Default for InpaintOptions {
+    fn default() -> Self {
+        Self {
+            mu_fill: MuFill::Tv,
+            tv: TvOptions::default(),
+            max_iterations: 50,
+            stall_tolerance: 1e-3,
+            step: StepOptions::default(),
+            fixed: None,
+        }
+    }
+}
+
+/// How the loop started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Initialization {
+    /// `f0` on the known vertices, extended into the unknown ones by the linear Beltrami
+    /// solver with the target μ.
+    LinearBeltrami,
+    /// `f0` on the known vertices, harmonically extended into the unknown ones.
+    Harmonic,
+    /// The harmonic start folded this many faces: the loop started from the affine map that
+    /// best fits `f0` on the known vertices and restored the known values progressively.
+    Affine { harmonic_flipped_faces: usize },
+}
+
+/// One outer iteration: a flow step, then a restore.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct InpaintRecord {
+    pub iteration: usize,
+    /// `‖μ(f) − μ‖₂` over all faces, after the restore.
+    pub mu_residual_l2: f64,
+    /// The flow step taken.
+    pub t: f64,
+    /// Largest `|f − f0|` on the known vertices after the flow step, before the restore.
+    pub drift: f64,
+    /// Fraction of the correction the restore applied (1: the known values are exact).
+    pub restore_fraction: f64,
+    /// Largest `|f − f0|` on the known vertices after the restore.
+    pub known_max_deviation: f64,
+    pub seconds: f64,
+}
+
+/// The inpainted map and how it got there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inpainting {
+    /// The map, `V`: equal to `f0` on every known vertex, no face flipped.
+    pub map: Vec<C64>,
+    /// The target coefficient, `F`: `μ(f0)` on known faces, filled elsewhere.
+    pub target_mu: Vec<C64>,
+    pub initialization: Initialization,
+    pub fixed: FixedPoints,
+    pub initial_mu_residual_l2: f64,
+    pub history: Vec<InpaintRecord>,
+}
+
+impl Inpainting {
+    pub fn mu_residual_l2(&self) -> f64 {
+        self.history
+            .last()
+            .map_or(self.initial_mu_residual_l2, |r| r.mu_residual_l2)
+    }
+}
+
+/// Inpaints `f0` (`V`) on the vertices flagged `unknown` (`V`).
+///
+/// Known faces (all three vertices known) keep `μ(f0)`; μ is filled into the other faces by
+/// `options.mu_fill`. Starting from a diffeomorphism, each iteration takes an exact BHF step
+/// toward that μ (all vertices but the two fixed ones move) and restores `f = f0` on the known
+/// vertices as far as no face folds. Errors: nothing or everything unknown, a folded or
+/// non-finite known part, fixed vertices that are unknown, unknown vertices cut off from all
+/// known ones, known values that cannot be restored.
+pub fn inpaint(
+    mesh: &TriMesh,
+    f0: &[C64],
+    unknown: &[bool],
+    options: &InpaintOptions,
+    mut progress: impl FnMut(&InpaintRecord),
+) -> Result<Inpainting, InpaintError> {
+    let known: Vec<bool> = unknown.iter().map(|&u| !u).collect();
+    let known_face = check_input(mesh, f0, &known)?;
+    let mu0 = beltrami_coefficients(mesh, f0);
+    let target = fill_mu(mesh, &mu0, &known_face, options.mu_fill, &options.tv)?;
+    let fixed = match options.fixed {
+        Some(fixed) => check_fixed(fixed, &known)?,
+        None => default_fixed(mesh, &known),
+    };
+    let restorer = Restorer::new(mesh, &known)?;
+    let (mut f, initialization) = initial_map(mesh, f0, &known, &target, &restorer)?;
+    let initial = mu_residual_l2(mesh, &f, &target);
+    let (mut history, mut residual): (Vec<InpaintRecord>, f64) = (Vec::new(), initial);
+    let clock = Instant::now();
+    for iteration in 1..=options.max_iterations {
+        let step = projected_step(
+            mesh,
+            &mut f,
+            &target,
+            &known_face,
+            fixed,
+            &restorer,
+            options.step,
+        );
+        let drift = restorer.known_deviation(&f, f0);
+        let restore_fraction = if drift == 0.0 {
+            1.0
+        } else {
+            restorer.restore(mesh, &mut f, f0)
+        };
+        let next = mu_residual_l2(mesh, &f, &target);
+        let record = InpaintRecord {
+            iteration,
+            mu_residual_l2: next,
+            t: step.t,
+            drift,
+            restore_fraction,
+            known_max_deviation: restorer.known_deviation(&f, f0),
+            seconds: clock.elapsed().as_secs_f64(),
+        };
+        progress(&record);
+        history.push(record);
+        let gained = initial - next;
+        let stalled =
+            step.t == 0.0 || (gained > 0.0 && residual - next < options.stall_tolerance * gained);
+        residual = next;
+        if restore_fraction == 1.0 && stalled {
+            break;
+        }
+    }
+    let last = history.last().expect("at least one iteration");
+    if last.known_max_deviation != 0.0 {
+        return Err(InpaintError::RestoreFailed {
+            iterations: history.len(),
+            deviation: last.known_max_deviation,
+        });
+    }
+    debug_assert_eq!(count_flipped(mesh, &f), 0);
+    Ok(Inpainting {
+        map: f,
+        target_mu: target,
+        initialization,
+        fixed,
+        initial_mu_residual_l2: initial,
+        history,
+    })
+}
+
+/// A flow step that keeps the known vertices where they are: the BHF direction minus the
+/// extension of its known-vertex values by the linear Beltrami solver of `μ(f)` (so it is 0
+/// there and the subtraction disturbs μ little), then the adaptive step along it. This is the paper's "step, then restore" with the restore folded
+/// into the direction before the step, so that restoring can never fold a face.
+fn projected_step(
+    mesh: &TriMesh,
+    f: &mut [C64],
+    target: &[C64],
+    known_face: &[bool],
+    fixed: FixedPoints,
+    restorer: &Restorer,
+    options: StepOptions,
+) -> AdaptiveStep {
+    // Known faces cannot change under this step: their ν would only add far-field noise.
+    let nu: Vec<C64> = beltrami_coefficients(mesh, f)
+        .iter()
+        .zip(target)
+        .zip(known_face)
+        .map(|((m, t), &k)| if k { C64::new(0.0, 0.0) } else { t - m })
+        .collect();
+    let all = vec![true; mesh.num_vertices()];
+    let fdot = flow_direction(mesh, f, &nu, fixed, &all);
+    let correction = restorer.extend_along(mesh, f, &restorer.on_known(&fdot));
+    let direction: Vec<C64> = fdot.iter().zip(&correction).map(|(a, b)| a - b).collect();
+    let step = adaptive_step(mesh, f, &direction, target, mesh.face_areas(), options);
+    for (v, d) in f.iter_mut().zip(&direction) {
+        *v += step.t * d;
+    }
+    step
+}
+
+/// Checks the unknown mask and the known part of `f0`; returns the known-face flags.
+fn check_input(mesh: &TriMesh, f0: &[C64], known: &[bool]) -> Result<Vec<bool>, InpaintError> {
+    assert_eq!(f0.len(), mesh.num_vertices(), "one map value per vertex");
+    assert_eq!(known.len(), mesh.num_vertices(), "one flag per vertex");
+    if known.iter().all(|&k| k) {
+        return Err(InpaintError::NothingUnknown);
+    }
+    if !known.iter().any(|&k| k) {
+        return Err(InpaintError::EverythingUnknown);
+    }
+    let bad = (0..f0.len())
+        .filter(|&v| known[v] && !(f0[v].re.is_finite() && f0[v].im.is_finite()))
+        .count();
+    if bad > 0 {
+        return Err(InpaintError::NonFiniteMap(bad));
+    }
+    let known_face: Vec<bool> = mesh
+        .faces()
+        .iter()
+        .map(|face| face.iter().all(|&v| known[v]))
+        .collect();
+    if !known_face.iter().any(|&k| k) {
+        return Err(InpaintError::NoKnownFace);
+    }
+    let jacobians: Vec<f64> = differentials(mesh, f0)
+        .iter()
+        .map(|d| d.jacobian())
+        .collect();
+    let folded: Vec<usize> = (0..mesh.num_faces())
+        .filter(|&t| known_face[t] && !(jacobians[t] > 0.0))
+        .collect();
+    if let Some(&first) = folded.first() {
+        return Err(InpaintError::FoldedKnown {
+            count: folded.len(),
+            first,
+        });
+    }
+    Ok(known_face)
+}
+
+fn check_fixed(fixed: FixedPoints, known: &[bool]) -> Result<FixedPoints, InpaintError> {
+    for v in [fixed.p, fixed.q] {
+        if !known.get(v).copied().unwrap_or(false) {
+            return Err(InpaintError::FixedPointUnknown(v));
+        }
+    }
+    Ok(fixed)
+}
+
+/// A known vertex nearest the middle of the known ones, and the known vertex farthest from
+/// it: two far-apart points keep the normalization well conditioned.
+fn default_fixed(mesh: &TriMesh, known: &[bool]) -> FixedPoints {
+    let p3 = mesh.positions();
+    let ids: Vec<usize> = (0..known.len()).filter(|&v| known[v]).collect();
+    let mean = ids.iter().fold([0.0; 3], |acc, &v| {
+        [0, 1, 2].map(|k| acc[k] + p3[v][k] / ids.len() as f64)
+    });
+    let dist = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
+    let nearest = |target: [f64; 3]| {
+        *ids.iter()
+            .min_by(|&&a, &&b| dist(p3[a], target).total_cmp(&dist(p3[b], target)))
+            .unwrap()
+    };
+    let p = nearest(mean);
+    let q = *ids
+        .iter()
+        .max_by(|&&a, &&b| dist(p3[a], p3[p]).total_cmp(&dist(p3[b], p3[p])))
+        .unwrap();
+    FixedPoints { p, q }
+}
+
+/// The first of these that folds nothing: the linear Beltrami solution with the target μ
+/// and `f0` on the known vertices (it reproduces `f0` exactly where the target is `μ(f0)`),
+/// the harmonic extension of `f0`, and on a planar domain the affine map that best fits `f0`
+/// on the known vertices.
+fn initial_map(
+    mesh: &TriMesh,
+    f0: &[C64],
+    known: &[bool],
+    target: &[C64],
+    restorer: &Restorer,
+) -> Result<(Vec<C64>, Initialization), InpaintError> {
+    let beltrami = LinearBeltramiSolver::new(mesh, target, known).map(|s| s.solve(f0));
+    if let Ok(map) = beltrami {
+        if count_flipped(mesh, &map) == 0 {
+            return Ok((map, Initialization::LinearBeltrami));
+        }
+    }
+    let harmonic = restorer.extend(f0);
+    let flipped = count_flipped(mesh, &harmonic);
+    if flipped == 0 {
+        return Ok((harmonic, Initialization::Harmonic));
+    }
+    if !mesh.is_planar() {
+        return Err(InpaintError::NoDiffeomorphicStart(flipped));
+    }
+    let z = mesh.source_points();
+    let (a, b, c) = affine_fit(&z, f0, known);
+    let start: Vec<C64> = z.iter().map(|&w| a * w + b * w.conj() + c).collect();
+    Ok((
+        start,
+        Initialization::Affine {
+            harmonic_flipped_faces: flipped,
+        },
+    ))
+}
+
+/// Least-squares `f0 ≈ a z + b z̄ + c` over the known vertices, kept orientation-preserving
+/// (`|b| < |a|`) by dropping `b` (a similarity) when the fit would reverse orientation.
+fn affine_fit(z: &[C64], f0: &[C64], known: &[bool]) -> (C64, C64, C64) {
+    let rows: Vec<usize> = (0..z.len()).filter(|&v| known[v]).collect();
+    let basis = |v: usize| Vector3::new(z[v], z[v].conj(), C64::new(1.0, 0.0));
+    let mut normal = Matrix3::<C64>::zeros();
+    let mut rhs = Vector3::<C64>::zeros();
+    for &v in &rows {
+        let phi = basis(v);
+        normal += phi.conjugate() * phi.transpose();
+        rhs += phi.conjugate() * f0[v];
+    }
+    if let Some(x) = normal.lu().solve(&rhs) {
+        if x[1].norm() < 0.9 * x[0].norm() {
+            return (x[0], x[1], x[2]);
+        }
+    }
+    // Similarity fit: a z + c.
+    let n = rows.len() as f64;
+    let (mz, mf) = (
+        rows.iter().map(|&v| z[v]).sum::<C64>() / n,
+        rows.iter().map(|&v| f0[v]).sum::<C64>() / n,
+    );
+    let num: C64 = rows
+        .iter()
+        .map(|&v| (z[v] - mz).conj() * (f0[v] - mf))
+        .sum();
+    let den: f64 = rows.iter().map(|&v| (z[v] - mz).norm_sqr()).sum();
+    let a = if den > 0.0 && num.norm() > 0.0 {
+        num / den
+    } else {
+        C64::new(1.0, 0.0)
+    };
+    (a, C64::new(0.0, 0.0), mf - a * mz)
+}

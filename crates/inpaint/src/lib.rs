@@ -1,0 +1,22 @@
+//! Beltrami inpainting of a diffeomorphism (paper §4.3, Algorithm 1; `shared/math/bhf.md` §4),
+//! on any triangle mesh.
+//!
+//! Owns: the fill of μ over the unknown faces by vectorial total variation or harmonically
+//! ([`fill_mu`]), the restore of the known values by a harmonic extension of the correction at
+//! the largest fold-free fraction ([`Restorer`]), the inpainting loop ([`inpaint`]), and the
+//! baselines it is compared against: interpolating the coordinates directly
+//! ([`interpolate_coordinates`]).
+//!
+//! Depends on `bhf-mesh` and `bhf-flow`. The refinement and stitching stages build on it.
+
+mod baselines;
+mod error;
+mod inpaint;
+mod mu_fill;
+mod restore;
+
+pub use baselines::{interpolate_coordinates, CoordinateInterpolation};
+pub use error::InpaintError;
+pub use inpaint::{inpaint, Initialization, InpaintOptions, InpaintRecord, Inpainting};
+pub use mu_fill::{fill_mu, MuFill, TvOptions};
+pub use restore::Restorer;

@@ -1,0 +1,163 @@
+//! Algorithm 1 on analytic diffeomorphisms with holes of different shapes.
+
+use bhf_inpaint::{inpaint, InpaintOptions, Inpainting};
+use bhf_mesh::{beltrami_coefficients, count_flipped, grid, AnalyticMap, TriMesh, C64};
+
+/// Vertices inside `hole(z)` are unknown.
+fn mask(mesh: &TriMesh, hole: impl Fn(C64) -> bool) -> Vec<bool> {
+    mesh.source_points().into_iter().map(hole).collect()
+}
+
+/// The point of largest |μ| of the map on the grid: where the paper puts Ω.
+fn most_distorted(mesh: &TriMesh, f: &[C64]) -> C64 {
+    let mu = beltrami_coefficients(mesh, f);
+    let t = (0..mesh.num_faces())
+        .max_by(|&a, &b| mu[a].norm().total_cmp(&mu[b].norm()))
+        .unwrap();
+    mesh.source_triangle(t).iter().sum::<C64>() / 3.0
+}
+
+/// Runs the inpainting and checks the invariants; returns the result and the max error
+/// against the truth over the unknown vertices.
+fn run(name: &str, mesh: &TriMesh, truth: &[C64], unknown: &[bool]) -> (Inpainting, f64) {
+    let result = inpaint(mesh, truth, unknown, &InpaintOptions::default(), |r| {
+        eprintln!(
+            "  {name} it {:2} residual {:.3e} t {:.3} drift {:.2e} restore {:.3} dev {:.1e}",
+            r.iteration, r.mu_residual_l2, r.t, r.drift, r.restore_fraction, r.known_max_deviation
+        )
+    })
+    .unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert_eq!(count_flipped(mesh, &result.map), 0, "{name}: flipped faces");
+    for v in 0..truth.len() {
+        if !unknown[v] {
+            assert_eq!(result.map[v], truth[v], "{name}: known vertex {v} changed");
+        }
+    }
+    let error = (0..truth.len())
+        .filter(|&v| unknown[v])
+        .map(|v| (result.map[v] - truth[v]).norm())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "{name}: {} unknown vertices, {} iterations ({:?}), residual {:.3e} -> {:.3e}, max error vs truth in the hole {error:.3e}",
+        unknown.iter().filter(|&&u| u).count(),
+        result.history.len(),
+        result.initialization,
+        result.initial_mu_residual_l2,
+        result.mu_residual_l2()
+    );
+    (result, error)
+}
+
+#[test]
+fn distorted_map_at_65_with_a_square_hole_on_its_most_distorted_area() {
+    let mesh = grid(64);
+    let truth = AnalyticMap::Distorted.apply(&mesh.source_points());
+    let c = most_distorted(&mesh, &truth);
+    let unknown = mask(&mesh, |z| {
+        (z.re - c.re).abs() < 0.2 && (z.im - c.im).abs() < 0.2
+    });
+    let (result, error) = run("square", &mesh, &truth, &unknown);
+    assert!(
+        result.history.len() < 25,
+        "{} iterations",
+        result.history.len()
+    );
+    assert!(error < 0.1, "error {error}");
+}
+
+#[test]
+fn non_convex_and_boundary_holes_on_the_quadratic_map() {
+    let mesh = grid(32);
+    let truth = AnalyticMap::Quadratic.apply(&mesh.source_points());
+    // An L: two overlapping rectangles.
+    let l_shape = mask(&mesh, |z| {
+        (z.re > -0.5 && z.re < 0.3 && z.im > -0.5 && z.im < -0.1)
+            || (z.re > -0.5 && z.re < -0.1 && z.im > -0.5 && z.im < 0.4)
+    });
+    let (_, error) = run("L-shape", &mesh, &truth, &l_shape);
+    assert!(error < 0.05, "error {error}");
+    // A half-disk cut into the right edge of the square: it touches the domain boundary.
+    let edge = mask(&mesh, |z| (z - C64::new(1.0, 0.2)).norm() < 0.4);
+    let (_, error) = run("boundary", &mesh, &truth, &edge);
+    assert!(error < 0.05, "error {error}");
+}
+
+/// A non-grid mesh of the square: jittered interior points of a grid, triangulated with
+/// alternating diagonals, so faces have many shapes and vertex degrees vary.
+fn unstructured_square(n: usize) -> TriMesh {
+    let side = n + 1;
+    let h = 2.0 / n as f64;
+    let mut points = Vec::with_capacity(side * side);
+    for j in 0..side {
+        for i in 0..side {
+            let interior = i > 0 && j > 0 && i < n && j < n;
+            let jitter = |k: usize| {
+                if interior {
+                    0.3 * h * ((k as f64 * 12.9898).sin() * 43758.5453).fract()
+                } else {
+                    0.0
+                }
+            };
+            points.push([
+                -1.0 + i as f64 * h + jitter(3 * (j * side + i)),
+                -1.0 + j as f64 * h + jitter(3 * (j * side + i) + 1),
+                0.0,
+            ]);
+        }
+    }
+    let mut faces = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let v = j * side + i;
+            if (i + j) % 2 == 0 {
+                faces.extend([[v, v + 1, v + side + 1], [v, v + side + 1, v + side]]);
+            } else {
+                faces.extend([[v, v + 1, v + side], [v + 1, v + side + 1, v + side]]);
+            }
+        }
+    }
+    TriMesh::new(points, faces).unwrap()
+}
+
+#[test]
+fn unstructured_mesh_of_the_square() {
+    let mesh = unstructured_square(24);
+    let truth = AnalyticMap::Quadratic.apply(&mesh.source_points());
+    let hole = mask(&mesh, |z| (z - C64::new(-0.2, 0.1)).norm() < 0.45);
+    let (_, error) = run("unstructured", &mesh, &truth, &hole);
+    assert!(error < 0.05, "error {error}");
+}
+
+#[test]
+fn bad_masks_and_folded_inputs_are_refused() {
+    use bhf_inpaint::InpaintError;
+    let mesh = grid(8);
+    let truth = AnalyticMap::Quadratic.apply(&mesh.source_points());
+    let options = InpaintOptions::default();
+    let none = vec![false; mesh.num_vertices()];
+    let all = vec![true; mesh.num_vertices()];
+    assert_eq!(
+        inpaint(&mesh, &truth, &none, &options, |_| {}).unwrap_err(),
+        InpaintError::NothingUnknown
+    );
+    assert_eq!(
+        inpaint(&mesh, &truth, &all, &options, |_| {}).unwrap_err(),
+        InpaintError::EverythingUnknown
+    );
+    let hole = mask(&mesh, |z| z.norm() < 0.3);
+    let mut folded = truth.clone();
+    folded.swap(0, 1);
+    assert!(matches!(
+        inpaint(&mesh, &folded, &hole, &options, |_| {}),
+        Err(InpaintError::FoldedKnown { .. })
+    ));
+    let centre = mesh.nearest_vertex(C64::new(0.0, 0.0));
+    let fixed_in_hole = InpaintOptions {
+        fixed: Some(bhf_flow::FixedPoints { p: centre, q: 0 }),
+        ..options
+    };
+    assert_eq!(
+        inpaint(&mesh, &truth, &hole, &fixed_in_hole, |_| {}).unwrap_err(),
+        InpaintError::FixedPointUnknown(centre)
+    );
+}

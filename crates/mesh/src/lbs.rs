@@ -1,0 +1,95 @@
+//! The linear Beltrami solver (`shared/math/bhf.md` §6; Lui, Lam, Wong, Gu 2013): the map with
+//! a given Beltrami coefficient and given values on some vertices, from one sparse solve.
+
+use crate::{DirichletError, DirichletSolver, TriMesh, C64};
+
+/// The P1 stiffness of `∇·(A_μ ∇u)` as graph weights `(a, b, −K_ab)`, one entry per face side.
+///
+/// `A_μ = 1/(1−|μ|²) [[(ρ−1)²+τ², −2τ], [−2τ, (1+ρ)²+τ²]]` for `μ = ρ + iτ` (in each face's
+/// source frame); with `μ = 0` these are the cotangent weights. `mu`: `F` values, `|μ| < 1`.
+pub fn beltrami_weights(mesh: &TriMesh, mu: &[C64]) -> Vec<(usize, usize, f64)> {
+    assert_eq!(mu.len(), mesh.num_faces(), "one μ per face");
+    let mut edges = Vec::with_capacity(3 * mesh.num_faces());
+    for (t, face) in mesh.faces().iter().enumerate() {
+        let z = mesh.source_triangle(t);
+        let area = mesh.face_areas()[t];
+        // ∇φ_i = rot90(z_{i+2} − z_{i+1}) / (2 area), for the counter-clockwise source triangle.
+        let grad = [0, 1, 2].map(|i| {
+            let e = z[(i + 2) % 3] - z[(i + 1) % 3];
+            [-e.im / (2.0 * area), e.re / (2.0 * area)]
+        });
+        let (rho, tau) = (mu[t].re, mu[t].im);
+        let s = 1.0 / (1.0 - mu[t].norm_sqr());
+        let a = [
+            [s * ((rho - 1.0).powi(2) + tau * tau), -2.0 * s * tau],
+            [-2.0 * s * tau, s * ((1.0 + rho).powi(2) + tau * tau)],
+        ];
+        for i in 0..3 {
+            let j = (i + 1) % 3;
+            let (gi, gj) = (grad[i], grad[j]);
+            let k = area
+                * (gi[0] * (a[0][0] * gj[0] + a[0][1] * gj[1])
+                    + gi[1] * (a[1][0] * gj[0] + a[1][1] * gj[1]));
+            edges.push((face[i], face[j], -k));
+        }
+    }
+    edges
+}
+
+/// Solves `∇·(A_μ ∇u) = ∇·(A_μ ∇v) = 0` for `f = u + iv` on the free vertices, with the values
+/// of the fixed vertices given; the factorization is reused across right-hand sides.
+pub struct LinearBeltramiSolver {
+    solver: DirichletSolver,
+}
+
+impl LinearBeltramiSolver {
+    /// `mu`: `F` values (`|μ| < 1`); `fixed`: `V` flags.
+    pub fn new(mesh: &TriMesh, mu: &[C64], fixed: &[bool]) -> Result<Self, DirichletError> {
+        Ok(Self {
+            solver: DirichletSolver::new(&beltrami_weights(mesh, mu), fixed)?,
+        })
+    }
+
+    /// The map: `values` on the fixed vertices (`V`, others ignored), solved elsewhere.
+    pub fn solve(&self, values: &[C64]) -> Vec<C64> {
+        self.solver.solve(values)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{beltrami_coefficients, cotan_weights, grid, AnalyticMap};
+
+    #[test]
+    fn zero_mu_gives_the_cotangent_weights() {
+        let mesh = grid(3);
+        let mut summed = std::collections::HashMap::new();
+        for (a, b, w) in beltrami_weights(&mesh, &vec![C64::new(0.0, 0.0); mesh.num_faces()]) {
+            *summed.entry([a.min(b), a.max(b)]).or_insert(0.0) += w;
+        }
+        for (edge, w) in mesh.topology().edges().iter().zip(cotan_weights(&mesh)) {
+            assert!((summed[edge] - w).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn a_pl_map_is_reproduced_exactly_from_its_mu_and_boundary_values() {
+        // The discrete equations hold exactly for a PL map with its own per-face μ.
+        let mesh = grid(16);
+        for map in [AnalyticMap::Distorted, AnalyticMap::Quadratic] {
+            let truth = map.apply(&mesh.source_points());
+            let mu = beltrami_coefficients(&mesh, &truth);
+            let boundary = mesh.topology().boundary_vertex_mask();
+            let f = LinearBeltramiSolver::new(&mesh, &mu, &boundary)
+                .unwrap()
+                .solve(&truth);
+            let err = f
+                .iter()
+                .zip(&truth)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max);
+            assert!(err < 1e-11, "{map:?}: max error {err:e}");
+        }
+    }
+}
