@@ -255,3 +255,104 @@ fn output_bytes_do_not_depend_on_the_thread_count() {
     };
     assert_eq!(run("1"), run("2"));
 }
+
+#[test]
+fn inpaint_restores_a_hole_and_refuses_bad_masks() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("experiment.toml");
+    let out_dir = dir.path().join("exp");
+    std::fs::write(
+        &config,
+        format!("job = \"inpaint_experiment\"\noutput_dir = \"{}\"\nn = 32\nhole_half_width = 0.2\npanel_pixels = 64\n", path_str(&out_dir)),
+    )
+    .unwrap();
+    let out = bhf(&["run", path_str(&config)]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = json(&out.stdout);
+    let rows = s["rows"].as_array().unwrap();
+    assert_eq!(rows[0]["method"], "bhf");
+    assert_eq!(rows[0]["flipped_faces"], 0);
+    assert_eq!(rows[0]["known_max_deviation"], 0.0);
+    for name in [
+        "input.vtp",
+        "bhf.vtp",
+        "linear.vtp",
+        "cubic.vtp",
+        "comparison.png",
+        "comparison.md",
+        "summary.json",
+    ] {
+        assert!(out_dir.join(name).exists(), "{name} missing");
+    }
+
+    // The experiment's input is a map file with `f` and `unknown`: `bhf inpaint` takes it.
+    let input = out_dir.join("input.vtp");
+    let output = dir.path().join("inpainted.vtp");
+    let out = bhf(&[
+        "inpaint",
+        "--input",
+        path_str(&input),
+        "--output",
+        path_str(&output),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = json(&out.stdout);
+    assert_eq!(s["known_max_deviation"], 0.0);
+    assert_eq!(s["flipped_faces"], 0);
+    assert!(s["iterations"].as_u64().unwrap() < 25);
+
+    // A mask that marks nothing: clear error, no output.
+    let mut data = read_mesh(&input).unwrap();
+    for value in &mut data
+        .point_data
+        .iter_mut()
+        .find(|a| a.name == "unknown")
+        .unwrap()
+        .values
+    {
+        *value = 0.0;
+    }
+    let nothing = dir.path().join("nothing.vtp");
+    bhf_io::write_mesh(&nothing, &data).unwrap();
+    let refused = dir.path().join("refused.vtp");
+    let out = bhf(&[
+        "inpaint",
+        "--input",
+        path_str(&nothing),
+        "--output",
+        path_str(&refused),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr.contains("nothing.vtp") && stderr.contains("nothing to inpaint"),
+        "{stderr}"
+    );
+    assert!(!refused.exists());
+}
+
+#[test]
+fn a_config_with_an_unknown_key_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("typo.toml");
+    std::fs::write(
+        &config,
+        "job = \"inpaint\"\ninput = \"a.vtp\"\noutput = \"b.vtp\"\n[options]\nmax_iteration = 3\n",
+    )
+    .unwrap();
+    let out = bhf(&["run", path_str(&config)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr.contains("typo.toml") && stderr.contains("max_iteration"),
+        "{stderr}"
+    );
+}

@@ -5,6 +5,8 @@
 //! it. It holds no numerics of its own: only file conventions, validation and reporting.
 
 mod commands;
+mod config;
+mod experiments;
 mod map_file;
 mod progress;
 mod summary;
@@ -28,6 +30,10 @@ pub enum Command {
     Grid(commands::grid::GridArgs),
     /// Rebuild a map from the cell array `mu` of a planar mesh by the exact BHF.
     Reconstruct(commands::reconstruct::ReconstructArgs),
+    /// Inpaint a map where its point array `unknown` is 1 (the paper's Algorithm 1).
+    Inpaint(commands::inpaint::InpaintArgs),
+    /// Run a job from its config file (configs/ has worked examples).
+    Run(commands::run::RunArgs),
     /// Time the dense BHF direction on regular grids, one thread and all threads.
     Bench(commands::bench::BenchArgs),
 }
@@ -44,6 +50,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Grid(args) => commands::grid::run(&args),
         Command::Reconstruct(args) => commands::reconstruct::run(&args),
+        Command::Inpaint(args) => commands::inpaint::run(&args),
+        Command::Run(args) => commands::run::run(&args),
         Command::Bench(args) => commands::bench::run(&args),
     }
 }

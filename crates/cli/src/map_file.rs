@@ -56,6 +56,58 @@ pub fn read_mu(path: &Path, data: &MeshData, name: &str) -> Result<Vec<C64>> {
         .collect()
 }
 
+/// The point array `name` as a map: 2 components, or 3 with the third 0; finite.
+pub fn read_map(path: &Path, data: &MeshData, name: &str) -> Result<Vec<C64>> {
+    let file = shown(path);
+    let array = data
+        .point_array(name)
+        .with_context(|| format!("{file}: no point array '{name}' (the map's values)"))?;
+    if !(array.components == 2 || array.components == 3) {
+        bail!("{file}: point array '{name}' has {} components; expected 2 (Re, Im) or 3 with the third 0", array.components);
+    }
+    (0..array.len())
+        .map(|v| {
+            let t = array.tuple(v);
+            if !(t[0].is_finite() && t[1].is_finite()) {
+                bail!("{file}: '{name}' of vertex {v} is not finite");
+            }
+            if array.components == 3 && t[2] != 0.0 {
+                bail!(
+                    "{file}: '{name}' of vertex {v} has a non-zero third component {}",
+                    t[2]
+                );
+            }
+            Ok(C64::new(t[0], t[1]))
+        })
+        .collect()
+}
+
+/// The point array `name` as per-vertex flags: one component, every value 0 or 1.
+pub fn read_mask(path: &Path, data: &MeshData, name: &str) -> Result<Vec<bool>> {
+    let file = shown(path);
+    let array = data.point_array(name).with_context(|| {
+        format!("{file}: no point array '{name}' (1 marks a vertex to inpaint)")
+    })?;
+    if array.components != 1 {
+        bail!(
+            "{file}: point array '{name}' has {} components; expected 1",
+            array.components
+        );
+    }
+    array
+        .values
+        .iter()
+        .enumerate()
+        .map(|(v, &x)| {
+            if x == 0.0 || x == 1.0 {
+                Ok(x == 1.0)
+            } else {
+                bail!("{file}: '{name}' of vertex {v} is {x}; expected 0 or 1")
+            }
+        })
+        .collect()
+}
+
 /// The start map of a reconstruction: the identity of a planar domain.
 pub fn identity_of_planar(path: &Path, mesh: &TriMesh) -> Result<Vec<C64>> {
     if !mesh.is_planar() {

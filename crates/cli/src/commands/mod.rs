@@ -1,3 +1,5 @@
 pub mod bench;
 pub mod grid;
+pub mod inpaint;
 pub mod reconstruct;
+pub mod run;

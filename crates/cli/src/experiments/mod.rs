@@ -1,0 +1,3 @@
+//! The paper's experiments, each reproducible by one config file.
+
+pub mod inpaint_distorted;
