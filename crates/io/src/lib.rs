@@ -9,6 +9,13 @@
 //!   `.vtk` (legacy big-endian binary), with `f64` values, so a round trip is bit-exact (but see the limits below).
 //! * [`write_atomic`] writes any bytes (JSON summaries, PNG images) so that a reader never sees
 //!   a half-written file and a failed write leaves nothing behind; [`write_mesh`] uses it too.
+//! * [`read_surface`] reads a surface in any supported format: VTK, GIFTI (`.surf.gii`,
+//!   `.gii.gz`) and FreeSurfer binary surfaces (`lh.white`, `lh.pial`, ...; found by their
+//!   magic bytes). [`read_vertex_data`] reads per-vertex data: GIFTI `.shape.gii`, `.func.gii`,
+//!   `.label.gii`, FreeSurfer curv files (`lh.sulc`, `lh.thickness`) and `.annot` files;
+//!   [`read_label`] reads FreeSurfer ASCII `.label` files. [`write_gifti_surface`] writes a
+//!   surface (a flat map, say) as GIFTI for nilearn, nibabel and Connectome Workbench.
+//! * [`inspect_file`] tells what any of these files holds: format, encoding, counts, arrays.
 //!
 //! Parsing and encoding are done by vtkio 0.6.3, with its gaps filled here: binary XML data
 //! is decoded by this crate (vtkio cannot read ParaView's default appended, zlib-compressed
@@ -26,9 +33,13 @@ mod assemble;
 mod atomic;
 mod error;
 mod format;
+mod freesurfer;
+mod gifti;
+mod inspect;
 mod legacy_read;
 mod mesh_data;
 mod panic_guard;
+mod surface;
 mod vtk_write;
 mod xml_prep;
 mod xml_read;
@@ -38,7 +49,10 @@ use std::path::Path;
 
 pub use atomic::write_atomic;
 pub use error::IoError;
+pub use freesurfer::{read_label, Label};
+pub use inspect::{inspect_file, ArrayInfo, FileInfo};
 pub use mesh_data::{DataArray, MeshData};
+pub use surface::{read_surface, read_vertex_data, write_gifti_surface};
 
 use format::Format;
 

@@ -8,23 +8,23 @@ pub fn planar_triangle(p: [[f64; 3]; 3]) -> [C64; 3] {
     p.map(|q| C64::new(q[0], q[1]))
 }
 
-/// The source triangle of a face in 3D, in an orthonormal frame of its plane: the first vertex
-/// at 0, the first edge along the real axis, the third vertex in the upper half plane (so the
-/// face is counter-clockwise seen from its normal `(p1-p0) × (p2-p0)`).
+/// The source triangle of a face in 3D, in an orthonormal frame of its plane, counter-clockwise
+/// seen from its normal `(p1-p0) × (p2-p0)`, with the first vertex at 0.
 ///
-/// A degenerate (zero-area) face gives non-finite coordinates; callers reject those first.
+/// The frame's real axis is the global x axis projected onto the face's plane (the y axis
+/// where x is nearly normal to the face), so neighbouring faces of a smooth surface get nearly
+/// the same frame and a Beltrami coefficient, which turns with the frame (`μ e^{-2iθ}`), varies
+/// smoothly from face to face. A degenerate (zero-area) face gives non-finite coordinates;
+/// callers reject those first.
 pub fn local_triangle(p: [[f64; 3]; 3]) -> [C64; 3] {
     let [p0, p1, p2] = p.map(Vector3::from);
-    let e1 = p1 - p0;
-    let e2 = p2 - p0;
-    let x = e1.normalize();
-    let normal = e1.cross(&e2);
-    let y = normal.cross(&e1).normalize();
-    [
-        C64::new(0.0, 0.0),
-        C64::new(e1.norm(), 0.0),
-        C64::new(e2.dot(&x), e2.dot(&y)),
-    ]
+    let (e1, e2) = (p1 - p0, p2 - p0);
+    let normal = e1.cross(&e2).normalize();
+    let reference = if normal.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let x = (reference - normal * normal.dot(&reference)).normalize();
+    let y = normal.cross(&x);
+    let local = |e: Vector3<f64>| C64::new(e.dot(&x), e.dot(&y));
+    [C64::new(0.0, 0.0), local(e1), local(e2)]
 }
 
 /// Twice the signed area of a triangle in the plane.
@@ -53,6 +53,18 @@ mod tests {
             .cross(&(Vector3::from(p[2]) - Vector3::from(p[0])))
             .norm();
         assert!((signed_double_area(&t) - area3).abs() < 1e-14);
+    }
+
+    #[test]
+    fn tilted_faces_of_a_plane_share_one_frame() {
+        // Two faces of the plane z = 0.5 x: the same frame, so their μ agree for one affine map.
+        let lift = |x: f64, y: f64| [x, y, 0.5 * x];
+        let a = local_triangle([lift(0.0, 0.0), lift(1.0, 0.0), lift(0.0, 1.0)]);
+        let b = local_triangle([lift(1.0, 1.0), lift(0.0, 1.0), lift(1.0, 0.0)]);
+        // Edge (1,0)→(0,1) appears in both: same local vector up to sign.
+        let ea = a[2] - a[1];
+        let eb = b[2] - b[1];
+        assert!((ea + eb).norm() < 1e-14, "{ea} vs {eb}");
     }
 
     #[test]
