@@ -356,3 +356,105 @@ fn a_config_with_an_unknown_key_is_refused() {
         "{stderr}"
     );
 }
+
+#[test]
+fn refine_reproduces_the_coarse_nodes_and_refuses_a_size_that_does_not_divide() {
+    let dir = tempfile::tempdir().unwrap();
+    // A coarse map file: the distorted map on the 9×9 grid.
+    let coarse = dir.path().join("coarse.vtp");
+    assert!(bhf(&[
+        "grid",
+        "--n",
+        "8",
+        "--mu-of",
+        "distorted",
+        "--output",
+        path_str(&coarse)
+    ])
+    .status
+    .success());
+    let mut data = read_mesh(&coarse).unwrap();
+    let f_true = data.point_array("f_true").unwrap().clone();
+    data.point_data
+        .push(bhf_io::DataArray::new("f", 3, f_true.values.clone()));
+    bhf_io::write_mesh(&coarse, &data).unwrap();
+
+    let fine = dir.path().join("fine.vtp");
+    let out = bhf(&[
+        "refine",
+        "--input",
+        path_str(&coarse),
+        "--factor",
+        "4",
+        "--output",
+        path_str(&fine),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = json(&out.stdout);
+    assert_eq!(s["flipped_faces"], 0);
+    assert_eq!(s["coarse_max_deviation"], 0.0);
+    let refined = read_mesh(&fine).unwrap();
+    assert_eq!(refined.points.len(), 33 * 33);
+    let f = refined.point_array("f").unwrap();
+    for j in 0..=8 {
+        for i in 0..=8 {
+            assert_eq!(
+                f.tuple(4 * j * 33 + 4 * i)[..2],
+                f_true.tuple(j * 9 + i)[..2]
+            );
+        }
+    }
+
+    let refused = dir.path().join("refused.vtp");
+    let out = bhf(&[
+        "refine",
+        "--input",
+        path_str(&coarse),
+        "--fine",
+        "30",
+        "--output",
+        path_str(&refused),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr.contains("coarse.vtp") && stderr.contains("not a multiple of 8"),
+        "{stderr}"
+    );
+    assert!(!refused.exists());
+}
+
+#[test]
+fn texture_refinement_writes_tcoords_and_a_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("texture.toml");
+    let out_dir = dir.path().join("tex");
+    std::fs::write(
+        &config,
+        format!("job = \"refine_experiment\"\noutput_dir = \"{}\"\ncase = \"texture\"\ncoarse = 8\nfactor = 2\npanel_pixels = 64\n", path_str(&out_dir)),
+    )
+    .unwrap();
+    let out = bhf(&["run", path_str(&config)]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = json(&out.stdout);
+    assert_eq!(s["rows"][0]["method"], "bhf");
+    assert_eq!(s["rows"][0]["flipped_faces"], 0);
+    assert_eq!(s["coarse_max_deviation"], 0.0);
+    for name in ["coarse.vtp", "bhf.vtp", "truth.vtp"] {
+        let m = read_mesh(&out_dir.join(name)).unwrap();
+        assert_eq!(m.tcoords.as_deref(), Some("uv"), "{name}");
+        assert!(
+            m.points.iter().any(|p| p[2] != 0.0),
+            "{name} is a curved surface"
+        );
+    }
+    assert!(out_dir.join("comparison.png").exists());
+}

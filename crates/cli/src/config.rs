@@ -5,6 +5,7 @@
 use crate::shown;
 use anyhow::{Context, Result};
 use bhf_inpaint::InpaintOptions;
+use bhf_refine::RefineOptions;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -14,6 +15,45 @@ use std::path::{Path, PathBuf};
 pub enum Job {
     Inpaint(InpaintJob),
     InpaintExperiment(InpaintExperimentJob),
+    Refine(RefineJob),
+    RefineExperiment(RefineExperimentJob),
+}
+
+/// `bhf refine` from a config file: `factor` or `fine` sets the fine grid.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineJob {
+    pub input: PathBuf,
+    pub output: PathBuf,
+    pub summary: Option<PathBuf>,
+    pub factor: Option<usize>,
+    pub fine: Option<usize>,
+    #[serde(default)]
+    pub options: RefineOptions,
+}
+
+/// Which §5.3 case: a map of the plane, or a texture map of a curved surface.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RefineCase {
+    Plane,
+    Texture,
+}
+
+/// The paper's §5.3 experiments: the distorted diffeomorphism known on a coarse grid, refined
+/// by `factor`, compared with bilinear and bicubic interpolation of its coordinates.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineExperimentJob {
+    pub output_dir: PathBuf,
+    pub case: RefineCase,
+    /// Coarse cells per side ((coarse+1)² known points).
+    pub coarse: usize,
+    pub factor: usize,
+    #[serde(default = "default_panel_pixels")]
+    pub panel_pixels: usize,
+    #[serde(default)]
+    pub options: RefineOptions,
 }
 
 /// `bhf inpaint` from a config file.

@@ -32,6 +32,8 @@ pub enum Command {
     Reconstruct(commands::reconstruct::ReconstructArgs),
     /// Inpaint a map where its point array `unknown` is 1 (the paper's Algorithm 1).
     Inpaint(commands::inpaint::InpaintArgs),
+    /// Refine a map known on a coarse grid to a finer grid (the paper's Algorithm 2).
+    Refine(commands::refine::RefineArgs),
     /// Run a job from its config file (configs/ has worked examples).
     Run(commands::run::RunArgs),
     /// Time the dense BHF direction on regular grids, one thread and all threads.
@@ -51,6 +53,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Grid(args) => commands::grid::run(&args),
         Command::Reconstruct(args) => commands::reconstruct::run(&args),
         Command::Inpaint(args) => commands::inpaint::run(&args),
+        Command::Refine(args) => commands::refine::run(&args),
         Command::Run(args) => commands::run::run(&args),
         Command::Bench(args) => commands::bench::run(&args),
     }

@@ -48,8 +48,9 @@ impl FromStr for AnalyticMap {
         match s {
             "bump" => Ok(Self::Bump),
             "quadratic" => Ok(Self::Quadratic),
+            "distorted" => Ok(Self::Distorted),
             _ => Err(format!(
-                "unknown analytic map '{s}' (known: bump, quadratic)"
+                "unknown analytic map '{s}' (known: bump, quadratic, distorted)"
             )),
         }
     }
@@ -94,6 +95,21 @@ mod tests {
             eprintln!("{map:?}: max |mu| {:.3}", q.max_abs_mu);
             assert!(q.max_abs_mu > least_max_mu);
         }
+    }
+
+    #[test]
+    fn names_parse() {
+        for map in [
+            AnalyticMap::Bump,
+            AnalyticMap::Quadratic,
+            AnalyticMap::Distorted,
+        ] {
+            assert_eq!(
+                format!("{map:?}").to_lowercase().parse::<AnalyticMap>(),
+                Ok(map)
+            );
+        }
+        assert!("swirl".parse::<AnalyticMap>().is_err());
     }
 
     #[test]

@@ -20,7 +20,11 @@ pub fn local_triangle(p: [[f64; 3]; 3]) -> [C64; 3] {
     let [p0, p1, p2] = p.map(Vector3::from);
     let (e1, e2) = (p1 - p0, p2 - p0);
     let normal = e1.cross(&e2).normalize();
-    let reference = if normal.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let reference = if normal.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
     let x = (reference - normal * normal.dot(&reference)).normalize();
     let y = normal.cross(&x);
     let local = |e: Vector3<f64>| C64::new(e.dot(&x), e.dot(&y));

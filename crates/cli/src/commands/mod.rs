@@ -2,4 +2,5 @@ pub mod bench;
 pub mod grid;
 pub mod inpaint;
 pub mod reconstruct;
+pub mod refine;
 pub mod run;

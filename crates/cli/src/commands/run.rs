@@ -24,5 +24,16 @@ pub fn run(args: &RunArgs) -> Result<()> {
             summary::emit(&s, job.summary.as_deref())
         }
         Job::InpaintExperiment(job) => experiments::inpaint_distorted::run(&job),
+        Job::Refine(job) => {
+            let s = crate::commands::refine::refine_file(
+                &job.input,
+                job.factor,
+                job.fine,
+                &job.output,
+                &job.options,
+            )?;
+            summary::emit(&s, job.summary.as_deref())
+        }
+        Job::RefineExperiment(job) => experiments::refine::run(&job),
     }
 }

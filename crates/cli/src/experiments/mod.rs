@@ -1,3 +1,4 @@
 //! The paper's experiments, each reproducible by one config file.
 
 pub mod inpaint_distorted;
+pub mod refine;
