@@ -38,6 +38,8 @@ pub enum Command {
     Run(commands::run::RunArgs),
     /// Time the dense BHF direction on regular grids, one thread and all threads.
     Bench(commands::bench::BenchArgs),
+    /// Tell what a mesh or data file holds: format, counts, arrays, topology.
+    Inspect(commands::inspect::InspectArgs),
 }
 
 /// Runs one parsed command line.
@@ -56,6 +58,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Refine(args) => commands::refine::run(&args),
         Command::Run(args) => commands::run::run(&args),
         Command::Bench(args) => commands::bench::run(&args),
+        Command::Inspect(args) => commands::inspect::run(&args),
     }
 }
 
