@@ -1,16 +1,22 @@
 //! Flattening and landmark matching: the local solver of the stitching pipeline
 //! (`shared/math/bhf.md` §7).
 //!
-//! Owns: cutting a surface down to a topological disk ([`cut_to_disk`]) and its conformal
-//! map onto the unit disk ([`flatten_to_disk`]). Still to come here (issue 5): landmark
-//! curves traced along sulcal fundi, and the harmonic landmark-matching map with fold repair.
+//! Owns: cutting a surface down to a topological disk ([`cut_to_disk`]), its conformal map
+//! onto the unit disk ([`flatten_to_disk`]), landmark curves traced along sulcal fundi
+//! ([`trace_curve`]), checked against each other ([`check_curves`]) and sent to their targets
+//! ([`target_positions`]), and the harmonic landmark-matching map with fold repair
+//! ([`match_landmarks`]).
 //!
 //! Depends on `bhf-mesh` only; the stitching stage calls it once per subproblem.
 
+mod curves;
 mod disk;
 mod error;
 mod flatten;
+mod matching;
 
+pub use curves::{check_curves, target_positions, trace_curve, Curve};
 pub use disk::{cut_to_disk, Patch};
 pub use error::LandmarkError;
 pub use flatten::{flatten_to_disk, Flattening};
+pub use matching::{match_landmarks, Matching};

@@ -1,0 +1,259 @@
+//! Landmark curves: vertex paths on the patch, traced along sulcal fundi or given, checked
+//! against each other, and their target positions in the global domain.
+
+use crate::flatten::OrdF64;
+use crate::LandmarkError;
+use bhf_mesh::{TriMesh, C64};
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashSet};
+
+/// An ordered path of patch vertices, consecutive ones joined by an edge.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve {
+    pub name: String,
+    pub vertices: Vec<usize>,
+}
+
+/// How much cheaper the deepest edges are than the shallowest when tracing a fundus.
+const DEPTH_PREFERENCE: f64 = 8.0;
+
+/// The path from `a` to `b` that follows the sulcal fundus: shortest in edge length weighted
+/// by `1 + DEPTH_PREFERENCE · (1 − d)`, `d` the edge's mean depth scaled to [0, 1] over the
+/// patch (deep = large `depth`, as FreeSurfer's `sulc`). `depth`: `V` values.
+pub fn trace_curve(
+    mesh: &TriMesh,
+    depth: &[f64],
+    a: usize,
+    b: usize,
+    name: &str,
+) -> Result<Curve, LandmarkError> {
+    let n = mesh.num_vertices();
+    for v in [a, b] {
+        if v >= n {
+            return Err(LandmarkError::VertexOutOfRange {
+                curve: name.into(),
+                vertex: v,
+                count: n,
+            });
+        }
+    }
+    let (lo, hi) = depth
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &d| {
+            (l.min(d), h.max(d))
+        });
+    let scale = if hi > lo { hi - lo } else { 1.0 };
+    let p = mesh.positions();
+    let mut neighbours = vec![Vec::new(); n];
+    for &[u, v] in mesh.topology().edges() {
+        let length = (0..3)
+            .map(|k| (p[u][k] - p[v][k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let deep = (0.5 * (depth[u] + depth[v]) - lo) / scale;
+        let cost = length * (1.0 + DEPTH_PREFERENCE * (1.0 - deep));
+        neighbours[u].push((v, cost));
+        neighbours[v].push((u, cost));
+    }
+    let mut dist = vec![f64::INFINITY; n];
+    let mut previous = vec![usize::MAX; n];
+    let mut heap = BinaryHeap::from([(Reverse(OrdF64(0.0)), a)]);
+    dist[a] = 0.0;
+    while let Some((Reverse(OrdF64(d)), v)) = heap.pop() {
+        if v == b {
+            break;
+        }
+        if d > dist[v] {
+            continue;
+        }
+        for &(u, w) in &neighbours[v] {
+            if d + w < dist[u] {
+                dist[u] = d + w;
+                previous[u] = v;
+                heap.push((Reverse(OrdF64(d + w)), u));
+            }
+        }
+    }
+    if !dist[b].is_finite() {
+        return Err(LandmarkError::NoPath(name.into()));
+    }
+    let mut vertices = vec![b];
+    while *vertices.last().expect("non-empty") != a {
+        vertices.push(previous[*vertices.last().expect("non-empty")]);
+    }
+    vertices.reverse();
+    Ok(Curve {
+        name: name.into(),
+        vertices,
+    })
+}
+
+/// Checks every curve: at least two vertices, in range, joined by edges, off the patch
+/// boundary, and no two curves sharing a vertex (on a triangulated surface, curves along
+/// edges can only cross or touch at a vertex).
+pub fn check_curves(mesh: &TriMesh, curves: &[Curve]) -> Result<(), LandmarkError> {
+    let n = mesh.num_vertices();
+    let edges: HashSet<[usize; 2]> = mesh.topology().edges().iter().copied().collect();
+    let boundary = mesh.topology().boundary_vertex_mask();
+    let mut owner: Vec<Option<usize>> = vec![None; n];
+    for (c, curve) in curves.iter().enumerate() {
+        if curve.vertices.len() < 2 {
+            return Err(LandmarkError::TooShort(curve.name.clone()));
+        }
+        if let Some(&vertex) = curve.vertices.iter().find(|&&v| v >= n) {
+            return Err(LandmarkError::VertexOutOfRange {
+                curve: curve.name.clone(),
+                vertex,
+                count: n,
+            });
+        }
+        for pair in curve.vertices.windows(2) {
+            if !edges.contains(&[pair[0].min(pair[1]), pair[0].max(pair[1])]) {
+                return Err(LandmarkError::NotAPath {
+                    curve: curve.name.clone(),
+                    a: pair[0],
+                    b: pair[1],
+                });
+            }
+        }
+        for &v in &curve.vertices {
+            if boundary[v] {
+                return Err(LandmarkError::OnBoundary(curve.name.clone(), v));
+            }
+            match owner[v] {
+                Some(other) if other != c => {
+                    return Err(LandmarkError::Crossing(
+                        curves[other].name.clone(),
+                        curve.name.clone(),
+                        v,
+                    ))
+                }
+                _ => owner[v] = Some(c),
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Where each vertex of `curve` goes: along the polyline `target` at the same fraction of
+/// arc length (measured on the surface) as it has along the curve.
+pub fn target_positions(mesh: &TriMesh, curve: &Curve, target: &[C64]) -> Vec<C64> {
+    let p = mesh.positions();
+    let mut along = vec![0.0];
+    for pair in curve.vertices.windows(2) {
+        let d = (0..3)
+            .map(|k| (p[pair[0]][k] - p[pair[1]][k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        along.push(along.last().expect("non-empty") + d);
+    }
+    let total = *along.last().expect("non-empty");
+    let mut lengths = vec![0.0];
+    for pair in target.windows(2) {
+        lengths.push(lengths.last().expect("non-empty") + (pair[1] - pair[0]).norm());
+    }
+    let target_total = *lengths.last().expect("non-empty");
+    along
+        .iter()
+        .map(|&s| {
+            let goal = s / total * target_total;
+            let k = lengths
+                .partition_point(|&l| l < goal)
+                .clamp(1, target.len() - 1);
+            let span = lengths[k] - lengths[k - 1];
+            let t = if span > 0.0 {
+                (goal - lengths[k - 1]) / span
+            } else {
+                0.0
+            };
+            target[k - 1] + (target[k] - target[k - 1]) * t
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bhf_mesh::grid;
+
+    #[test]
+    fn the_trace_follows_the_deep_valley() {
+        // Depth is large along the row y = 0 only: the path from (-0.5, 0) to (0.5, 0) stays
+        // on it rather than cutting a corner.
+        let mesh = grid(10);
+        let depth: Vec<f64> = mesh
+            .positions()
+            .iter()
+            .map(|p| if p[1].abs() < 1e-9 { 1.0 } else { 0.0 })
+            .collect();
+        let (a, b) = (
+            mesh.nearest_vertex(C64::new(-0.6, 0.0)),
+            mesh.nearest_vertex(C64::new(0.6, 0.0)),
+        );
+        let curve = trace_curve(&mesh, &depth, a, b, "valley").unwrap();
+        assert!(curve
+            .vertices
+            .iter()
+            .all(|&v| mesh.positions()[v][1].abs() < 1e-9));
+        assert_eq!((curve.vertices[0], *curve.vertices.last().unwrap()), (a, b));
+    }
+
+    #[test]
+    fn crossing_touching_and_bad_curves_are_refused() {
+        let mesh = grid(10);
+        let flat = vec![0.0; mesh.num_vertices()];
+        let v = |x: f64, y: f64| mesh.nearest_vertex(C64::new(x, y));
+        let horizontal = trace_curve(&mesh, &flat, v(-0.6, 0.0), v(0.6, 0.0), "h").unwrap();
+        let vertical = trace_curve(&mesh, &flat, v(0.0, -0.6), v(0.0, 0.6), "v").unwrap();
+        assert!(matches!(
+            check_curves(&mesh, &[horizontal.clone(), vertical]),
+            Err(LandmarkError::Crossing(..))
+        ));
+        let apart = trace_curve(&mesh, &flat, v(-0.6, 0.4), v(0.6, 0.4), "apart").unwrap();
+        assert_eq!(check_curves(&mesh, &[horizontal.clone(), apart]), Ok(()));
+        let jump = Curve {
+            name: "jump".into(),
+            vertices: vec![v(0.0, 0.0), v(0.6, 0.6)],
+        };
+        assert!(matches!(
+            check_curves(&mesh, &[jump]),
+            Err(LandmarkError::NotAPath { .. })
+        ));
+        let outside = Curve {
+            name: "far".into(),
+            vertices: vec![0, 99_999],
+        };
+        assert!(matches!(
+            check_curves(&mesh, &[outside]),
+            Err(LandmarkError::VertexOutOfRange { vertex: 99_999, .. })
+        ));
+        let edge = trace_curve(&mesh, &flat, v(-1.0, -1.0), v(1.0, -1.0), "edge").unwrap();
+        assert!(matches!(
+            check_curves(&mesh, &[edge]),
+            Err(LandmarkError::OnBoundary(..))
+        ));
+    }
+
+    #[test]
+    fn targets_are_spread_by_arc_length() {
+        let mesh = grid(10);
+        let flat = vec![0.0; mesh.num_vertices()];
+        let curve = trace_curve(
+            &mesh,
+            &flat,
+            mesh.nearest_vertex(C64::new(-0.6, 0.0)),
+            mesh.nearest_vertex(C64::new(0.6, 0.0)),
+            "c",
+        )
+        .unwrap();
+        let t = target_positions(&mesh, &curve, &[C64::new(0.0, -0.5), C64::new(0.0, 0.5)]);
+        assert_eq!(t.len(), curve.vertices.len());
+        assert!(
+            (t[0] - C64::new(0.0, -0.5)).norm() < 1e-12
+                && (t[t.len() - 1] - C64::new(0.0, 0.5)).norm() < 1e-12
+        );
+        assert!(t
+            .windows(2)
+            .all(|w| ((w[1] - w[0]).norm() - 1.0 / (t.len() - 1) as f64).abs() < 1e-12));
+    }
+}
