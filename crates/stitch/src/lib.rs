@@ -1,0 +1,20 @@
+//! The cortical stitching pipeline (paper §5.4): plan → solve one unit per subproblem →
+//! assemble.
+//!
+//! Owns: the planner that groups landmark curves into subproblems and gives each a region of
+//! the disk ([`plan`]), the serializable units and their solutions ([`Unit`],
+//! [`LocalSolution`], encoded by [`codec`]), solving all units in parallel with results
+//! streamed to the caller ([`solve_units`]), and the placement of the local maps into the
+//! global disk with the gaps BHF-inpainted ([`assemble`]).
+//!
+//! Depends on `bhf-mesh`, `bhf-landmarks` (the local solver) and `bhf-inpaint` (the gaps).
+//! Units are plain data so that a workflow engine can run each as a separate job.
+
+mod assemble;
+pub mod codec;
+mod plan;
+mod unit;
+
+pub use assemble::{assemble, Assembly, StitchError};
+pub use plan::{plan, Plan, PlanError, Subproblem};
+pub use unit::{solve_unit, solve_units, LocalSolution, Unit};

@@ -1,0 +1,119 @@
+//! plan → units → solve (parallel, streamed) → assemble, on a synthetic disk.
+
+use bhf_inpaint::InpaintOptions;
+use bhf_landmarks::{target_positions, trace_curve};
+use bhf_mesh::{count_flipped, grid, C64};
+use bhf_stitch::{assemble, codec, plan, solve_units, Unit};
+
+#[test]
+fn two_subproblems_stitch_into_one_fold_free_map_with_exact_landmarks() {
+    let mesh = grid(32);
+    let uv = mesh.source_points();
+    let flat = vec![0.0; mesh.num_vertices()];
+    let v = |x: f64, y: f64| mesh.nearest_vertex(C64::new(x, y));
+    let curves = vec![
+        trace_curve(&mesh, &flat, v(-0.7, 0.4), v(-0.2, 0.5), "a").unwrap(),
+        trace_curve(&mesh, &flat, v(-0.7, 0.1), v(-0.2, 0.2), "b").unwrap(),
+        trace_curve(&mesh, &flat, v(0.2, -0.5), v(0.6, -0.2), "c").unwrap(),
+    ];
+    let p = plan(&mesh, &uv, &curves, Some(&[vec![0, 1], vec![2]]), 0.15).unwrap();
+    let units: Vec<Unit> = p
+        .subproblems
+        .iter()
+        .map(|s| {
+            let landmarks = s
+                .curves
+                .iter()
+                .flat_map(|&c| {
+                    let (a, b) = (
+                        uv[curves[c].vertices[0]],
+                        uv[*curves[c].vertices.last().unwrap()],
+                    );
+                    // Straighten and lift each curve a little.
+                    let t = target_positions(
+                        &mesh,
+                        &curves[c],
+                        &[a + C64::new(0.0, 0.05), b + C64::new(0.0, 0.05)],
+                    );
+                    curves[c]
+                        .vertices
+                        .iter()
+                        .copied()
+                        .zip(t)
+                        .map(|(v, z)| (v, [z.re, z.im]))
+                        .collect::<Vec<_>>()
+                })
+                .collect();
+            Unit {
+                id: s.id,
+                region_faces: s.region_faces.clone(),
+                landmarks,
+            }
+        })
+        .collect();
+    // Units survive the trip through the codec unchanged.
+    for unit in &units {
+        assert_eq!(&codec::decode::<Unit>(&codec::encode(unit)).unwrap(), unit);
+    }
+    let mut streamed = 0;
+    let solutions = solve_units(&mesh, &uv, &units, |_| streamed += 1).unwrap();
+    assert_eq!(streamed, 2);
+    let assembly = assemble(
+        &uv,
+        mesh.faces(),
+        &solutions,
+        &InpaintOptions::default(),
+        |_| {},
+    )
+    .unwrap();
+    assert_eq!(count_flipped(&mesh, &assembly.map), 0);
+    for unit in &units {
+        for &(v, [x, y]) in &unit.landmarks {
+            assert!(
+                (assembly.map[v] - C64::new(x, y)).norm() < 1e-12,
+                "landmark {v}"
+            );
+        }
+    }
+    let boundary = mesh.topology().boundary_vertex_mask();
+    assert!((0..mesh.num_vertices())
+        .filter(|&v| boundary[v])
+        .all(|v| assembly.map[v] == uv[v]));
+    assert!(assembly.inpainting.is_some());
+}
+
+#[test]
+fn solving_is_the_same_on_one_thread_and_many() {
+    let mesh = grid(16);
+    let uv = mesh.source_points();
+    let flat = vec![0.0; mesh.num_vertices()];
+    let v = |x: f64, y: f64| mesh.nearest_vertex(C64::new(x, y));
+    let curve = trace_curve(&mesh, &flat, v(-0.5, 0.0), v(0.5, 0.0), "a").unwrap();
+    let t = target_positions(&mesh, &curve, &[C64::new(-0.5, 0.1), C64::new(0.5, -0.1)]);
+    let region: Vec<usize> = (0..mesh.num_faces())
+        .filter(|&f| mesh.faces()[f].iter().all(|&x| uv[x].norm() < 0.9))
+        .collect();
+    let unit = Unit {
+        id: 0,
+        region_faces: region,
+        landmarks: curve
+            .vertices
+            .iter()
+            .copied()
+            .zip(t)
+            .map(|(v, z)| (v, [z.re, z.im]))
+            .collect(),
+    };
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| solve_units(&mesh, &uv, &[unit.clone(), unit.clone()], |_| {}).unwrap())
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(
+        one.iter().map(|s| s.values.clone()).collect::<Vec<_>>(),
+        two.iter().map(|s| s.values.clone()).collect::<Vec<_>>()
+    );
+}
