@@ -458,3 +458,96 @@ fn texture_refinement_writes_tcoords_and_a_figure() {
     }
     assert!(out_dir.join("comparison.png").exists());
 }
+
+/// The shipped cortex config with its paths made absolute and its output in `out`, edited by
+/// `edit` (plain text replacements).
+fn cortex_config(dir: &Path, edit: &[(&str, &str)]) -> PathBuf {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let mut text =
+        std::fs::read_to_string(format!("{root}/configs/cortex_fsaverage5.toml")).unwrap();
+    text = text.replace("\"data/", &format!("\"{root}/data/"));
+    text = text.replace(
+        "output_dir = \"out/cortex_fsaverage5\"",
+        &format!("output_dir = \"{}\"", path_str(&dir.join("out"))),
+    );
+    for (from, to) in edit {
+        assert!(text.contains(from), "{from}");
+        text = text.replace(from, to);
+    }
+    let path = dir.join("cortex.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn the_main_job_matches_every_landmark_without_folding_in_both_modes() {
+    for mode in ["stitched", "single"] {
+        let dir = tempfile::tempdir().unwrap();
+        let config = cortex_config(
+            dir.path(),
+            &[("mode = \"stitched\"", &format!("mode = \"{mode}\""))],
+        );
+        let out = bhf(&["run", path_str(&config)]);
+        assert!(
+            out.status.success(),
+            "{mode}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let s = json(&out.stdout);
+        assert!(s["landmark_max_error"].as_f64().unwrap() <= 1e-6, "{mode}");
+        assert_eq!(s["flipped_faces"], 0, "{mode}");
+        assert_eq!(s["curves"], 5);
+        assert_eq!(
+            s["subproblems"].as_array().unwrap().len(),
+            if mode == "stitched" { 2 } else { 1 }
+        );
+        assert_eq!(s["flattening"]["flipped_faces"], 0);
+        for name in [
+            "surface.vtp",
+            "flat.vtp",
+            "landmarks.vtp",
+            "flat.gii",
+            "flat.png",
+            "summary.json",
+        ] {
+            assert!(dir.path().join("out").join(name).exists(), "{mode}: {name}");
+        }
+        let surface = read_mesh(&dir.path().join("out/surface.vtp")).unwrap();
+        assert_eq!(surface.tcoords.as_deref(), Some("uv"));
+        let flat = bhf_io::read_surface(&dir.path().join("out/flat.gii")).unwrap();
+        assert_eq!(flat.triangles.len(), surface.triangles.len());
+    }
+}
+
+#[test]
+fn the_main_job_refuses_bad_landmarks_and_groups() {
+    let cases: [(&[(&str, &str)], &str); 3] = [
+        (
+            &[("trace = [7692, 8268]", "trace = [7692, 99999]")],
+            "out of range",
+        ),
+        (
+            &[(
+                "groups = [[0, 1, 2], [3, 4]]",
+                "groups = [[0, 1, 2], [2, 3, 4]]",
+            )],
+            "groups must not overlap",
+        ),
+        (
+            &[(
+                "region_radius = 0.05",
+                "region_radius = 0.05\nregion_radiu = 1",
+            )],
+            "region_radiu",
+        ),
+    ];
+    for (edit, expect) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let config = cortex_config(dir.path(), edit);
+        let out = bhf(&["run", path_str(&config)]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{expect}: {stderr}");
+        assert!(stderr.contains(expect), "{expect}: {stderr}");
+        assert!(!dir.path().join("out/summary.json").exists());
+    }
+}

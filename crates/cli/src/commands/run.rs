@@ -35,5 +35,6 @@ pub fn run(args: &RunArgs) -> Result<()> {
             summary::emit(&s, job.summary.as_deref())
         }
         Job::RefineExperiment(job) => experiments::refine::run(&job),
+        Job::Cortex(job) => experiments::cortex::run(&job),
     }
 }

@@ -1,4 +1,5 @@
-//! The paper's experiments, each reproducible by one config file.
+//! The paper's experiments and the main job, each reproducible by one config file.
 
+pub mod cortex;
 pub mod inpaint_distorted;
 pub mod refine;
