@@ -20,6 +20,17 @@ fn json(text: &[u8]) -> serde_json::Value {
     serde_json::from_slice(text).expect("stdout is the JSON summary")
 }
 
+/// Runs `bhf`, requires success, and returns its JSON summary.
+fn bhf_ok(args: &[&str]) -> serde_json::Value {
+    let out = bhf(args);
+    assert!(
+        out.status.success(),
+        "bhf {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    json(&out.stdout)
+}
+
 #[test]
 fn grid_then_reconstruct_recovers_the_bump_map() {
     let dir = tempfile::tempdir().unwrap();
@@ -266,13 +277,7 @@ fn inpaint_restores_a_hole_and_refuses_bad_masks() {
         format!("job = \"inpaint_experiment\"\noutput_dir = \"{}\"\nn = 32\nhole_half_width = 0.2\npanel_pixels = 64\n", path_str(&out_dir)),
     )
     .unwrap();
-    let out = bhf(&["run", path_str(&config)]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let s = json(&out.stdout);
+    let s = bhf_ok(&["run", path_str(&config)]);
     let rows = s["rows"].as_array().unwrap();
     assert_eq!(rows[0]["method"], "bhf");
     assert_eq!(rows[0]["flipped_faces"], 0);
@@ -438,13 +443,7 @@ fn texture_refinement_writes_tcoords_and_a_figure() {
         format!("job = \"refine_experiment\"\noutput_dir = \"{}\"\ncase = \"texture\"\ncoarse = 8\nfactor = 2\npanel_pixels = 64\n", path_str(&out_dir)),
     )
     .unwrap();
-    let out = bhf(&["run", path_str(&config)]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let s = json(&out.stdout);
+    let s = bhf_ok(&["run", path_str(&config)]);
     assert_eq!(s["rows"][0]["method"], "bhf");
     assert_eq!(s["rows"][0]["flipped_faces"], 0);
     assert_eq!(s["coarse_max_deviation"], 0.0);

@@ -69,6 +69,11 @@ impl Refinement {
             .last()
             .map_or(self.initial_mu_residual_l2, |r| r.mu_residual_l2)
     }
+
+    /// Largest `|f − f0|` over the coarse nodes (0: reproduced exactly).
+    pub fn coarse_max_deviation(&self) -> f64 {
+        self.history.last().map_or(0.0, |r| r.coarse_max_deviation)
+    }
 }
 
 /// Refines `f0`, known on the coarse grid-layout mesh `coarse` (`L × L` cells), onto `fine`

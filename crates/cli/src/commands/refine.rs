@@ -102,10 +102,7 @@ pub fn refine_file(
         iterations: result.history.len(),
         mu_residual_l2_initial: result.initial_mu_residual_l2,
         mu_residual_l2: result.mu_residual_l2(),
-        coarse_max_deviation: result
-            .history
-            .last()
-            .map_or(0.0, |r| r.coarse_max_deviation),
+        coarse_max_deviation: result.coarse_max_deviation(),
         flipped_faces: quality.flipped_faces,
         max_abs_mu: quality.max_abs_mu,
         mean_abs_mu: quality.mean_abs_mu,

@@ -145,10 +145,7 @@ pub fn run(job: &RefineExperimentJob) -> Result<()> {
         iterations: result.history.len(),
         mu_residual_l2_initial: result.initial_mu_residual_l2,
         mu_residual_l2: result.mu_residual_l2(),
-        coarse_max_deviation: result
-            .history
-            .last()
-            .map_or(0.0, |r| r.coarse_max_deviation),
+        coarse_max_deviation: result.coarse_max_deviation(),
         truth_mu_roughness: roughness(&fine, &truth),
         rows,
         outputs: outputs.iter().map(|f| shown(&dir.join(f))).collect(),
