@@ -457,3 +457,33 @@ fn figure(
         2,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::read_curve_file;
+
+    #[test]
+    fn curve_files_in_every_format_give_the_ordered_ids() {
+        let dir = tempfile::tempdir().unwrap();
+        let write = |name: &str, text: &str| {
+            let path = dir.path().join(name);
+            std::fs::write(&path, text).unwrap();
+            path
+        };
+        let expected = vec![12, 7, 30];
+        assert_eq!(
+            read_curve_file(&write("c.json", "[12, 7, 30]")).unwrap(),
+            expected
+        );
+        assert_eq!(
+            read_curve_file(&write("c.csv", "12,7\n30\n")).unwrap(),
+            expected
+        );
+        let label = "#!ascii label\n3\n12 0.0 0.0 0.0 0.0\n7 1.0 0.0 0.0 0.0\n30 2.0 0.0 0.0 0.0\n";
+        assert_eq!(read_curve_file(&write("c.label", label)).unwrap(), expected);
+        let err = read_curve_file(&write("bad.csv", "12, x"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("bad.csv") && err.contains("'x'"), "{err}");
+    }
+}
