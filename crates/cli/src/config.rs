@@ -26,8 +26,12 @@ pub enum Job {
 #[serde(deny_unknown_fields)]
 pub struct CortexJob {
     pub output_dir: PathBuf,
-    /// The cortical surface (GIFTI, FreeSurfer or VTK).
+    /// The cortical surface the parameterization is computed on (GIFTI, FreeSurfer or VTK);
+    /// the inflated surface flattens with far less distortion than white or pial.
     pub surface: PathBuf,
+    /// Another surface of the same hemisphere (same vertices) whose positions `surface.vtp`
+    /// shows, e.g. the pial surface; the arrays stay those of `surface`.
+    pub display_surface: Option<PathBuf>,
     pub medial_wall: MedialWall,
     /// Per-vertex sulcal depth (GIFTI shape or FreeSurfer sulc): deep is large.
     pub sulc: PathBuf,

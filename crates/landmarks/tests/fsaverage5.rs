@@ -14,7 +14,12 @@ fn data(name: &str) -> std::path::PathBuf {
 fn the_cortex_disk_flattens_with_low_distortion_and_no_fold() {
     let thick = bhf_io::read_vertex_data(&data("thick_left.gii.gz")).unwrap();
     let medial: Vec<bool> = thick[0].values.iter().map(|&t| t == 0.0).collect();
-    for surface in ["white_left.gii.gz", "pial_left.gii.gz"] {
+    for surface in [
+        "white_left.gii.gz",
+        "pial_left.gii.gz",
+        "infl_left.gii.gz",
+        "sphere_left.gii.gz",
+    ] {
         let mesh = bhf_io::read_surface(&data(surface)).unwrap();
         let patch = cut_to_disk(&mesh.points, &mesh.triangles, &medial).unwrap();
         let clock = Instant::now();
@@ -29,20 +34,6 @@ fn the_cortex_disk_flattens_with_low_distortion_and_no_fold() {
             flat.quality.flipped_faces,
             flat.clamped_weights
         );
-        let on_boundary = patch.mesh.topology().boundary_vertex_mask();
-        let mu = bhf_mesh::beltrami_coefficients(&patch.mesh, &flat.uv);
-        let (mut a_in, mut m_in, mut a_b, mut m_b) = (0.0, 0.0, 0.0, 0.0);
-        for (t, face) in patch.mesh.faces().iter().enumerate() {
-            let area = patch.mesh.face_areas()[t];
-            if face.iter().any(|&v| on_boundary[v]) {
-                a_b += area;
-                m_b += area * mu[t].norm();
-            } else {
-                a_in += area;
-                m_in += area * mu[t].norm();
-            }
-        }
-        eprintln!("  interior faces mean {:.4} (area {:.3}), boundary-touching faces mean {:.4} (area {:.3})", m_in / a_in, a_in, m_b / a_b, a_b);
         assert_eq!(flat.quality.flipped_faces, 0);
         // Issue 5 asks for ≤ 0.03; this harmonic-measure flattening reaches about 0.04 (the
         // arc-length harmonic map gives about 0.17). Guard the level reached.

@@ -165,9 +165,11 @@ pub fn run(job: &CortexJob) -> Result<()> {
             landmark_of[v] = c as f64;
         }
     }
+    let shown_positions = display_positions(job, &patch, surface.points.len())?;
     let outputs = write_outputs(
         dir,
         &patch,
+        &shown_positions,
         &map,
         &depth,
         &subproblem_of,
@@ -213,6 +215,22 @@ pub fn run(job: &CortexJob) -> Result<()> {
         outputs,
     };
     summary::emit(&s, Some(&dir.join("summary.json")))
+}
+
+/// The 3D positions `surface.vtp` shows: the display surface's, or the computation surface's.
+fn display_positions(job: &CortexJob, patch: &Patch, count: usize) -> Result<Vec<[f64; 3]>> {
+    let Some(path) = &job.display_surface else {
+        return Ok(patch.mesh.positions().to_vec());
+    };
+    let display = bhf_io::read_surface(path)?;
+    if display.points.len() != count {
+        bail!(
+            "{}: {} vertices, but the surface has {count}; it must be the same hemisphere",
+            shown(path),
+            display.points.len()
+        );
+    }
+    Ok(patch.original.iter().map(|&v| display.points[v]).collect())
 }
 
 fn read_array(path: &Path) -> Result<Vec<f64>> {
@@ -332,6 +350,7 @@ fn read_curve_file(path: &Path) -> Result<Vec<usize>> {
 fn write_outputs(
     dir: &Path,
     patch: &Patch,
+    positions: &[[f64; 3]],
     map: &[C64],
     depth: &[f64],
     subproblem: &[f64],
@@ -358,7 +377,7 @@ fn write_outputs(
         DataArray::new("jacobian", 1, d.iter().map(|x| x.jacobian()).collect()),
     ];
     let surface = MeshData {
-        points: mesh.positions().to_vec(),
+        points: positions.to_vec(),
         triangles: mesh.faces().to_vec(),
         point_data: point_data.clone(),
         cell_data: cell_data.clone(),
