@@ -28,6 +28,9 @@ struct SubproblemSummary {
     curves: Vec<String>,
     region_faces: usize,
     landmark_max_error: f64,
+    /// Of the local map on its region, relative to the surface.
+    mean_abs_mu: f64,
+    max_abs_mu: f64,
     flipped_faces: usize,
     repair_rounds: usize,
     seconds: f64,
@@ -200,6 +203,8 @@ pub fn run(job: &CortexJob) -> Result<()> {
                 curves: sub.curves.iter().map(|&c| curves[c].name.clone()).collect(),
                 region_faces: sub.region_faces.len(),
                 landmark_max_error: sol.landmark_max_error,
+                mean_abs_mu: region_mu(&patch, &uv, sol, &sub.region_faces)[0],
+                max_abs_mu: region_mu(&patch, &uv, sol, &sub.region_faces)[1],
                 flipped_faces: sol.flipped_faces,
                 repair_rounds: sol.repair_rounds,
                 seconds: sol.seconds,
@@ -215,6 +220,28 @@ pub fn run(job: &CortexJob) -> Result<()> {
         outputs,
     };
     summary::emit(&s, Some(&dir.join("summary.json")))
+}
+
+/// Area-weighted mean and max `|μ|` of a local solution over its region's faces.
+fn region_mu(
+    patch: &Patch,
+    uv: &[C64],
+    solution: &bhf_stitch::LocalSolution,
+    faces: &[usize],
+) -> [f64; 2] {
+    let mut map = uv.to_vec();
+    for &(v, [x, y]) in &solution.values {
+        map[v] = C64::new(x, y);
+    }
+    let d = differentials(&patch.mesh, &map);
+    let (mut sum, mut area, mut max) = (0.0, 0.0, 0.0f64);
+    for &t in faces {
+        let (m, a) = (d[t].mu().norm(), patch.mesh.face_areas()[t]);
+        sum += a * m;
+        area += a;
+        max = max.max(m);
+    }
+    [sum / area, max]
 }
 
 /// The 3D positions `surface.vtp` shows: the display surface's, or the computation surface's.
