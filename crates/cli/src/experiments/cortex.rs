@@ -198,16 +198,19 @@ pub fn run(job: &CortexJob) -> Result<()> {
         subproblems: solutions
             .iter()
             .zip(&subproblems)
-            .map(|(sol, sub)| SubproblemSummary {
-                id: sol.id,
-                curves: sub.curves.iter().map(|&c| curves[c].name.clone()).collect(),
-                region_faces: sub.region_faces.len(),
-                landmark_max_error: sol.landmark_max_error,
-                mean_abs_mu: region_mu(&patch, &uv, sol, &sub.region_faces)[0],
-                max_abs_mu: region_mu(&patch, &uv, sol, &sub.region_faces)[1],
-                flipped_faces: sol.flipped_faces,
-                repair_rounds: sol.repair_rounds,
-                seconds: sol.seconds,
+            .map(|(sol, sub)| {
+                let [mean_abs_mu, max_abs_mu] = region_mu(&patch, &uv, sol, &sub.region_faces);
+                SubproblemSummary {
+                    id: sol.id,
+                    curves: sub.curves.iter().map(|&c| curves[c].name.clone()).collect(),
+                    region_faces: sub.region_faces.len(),
+                    landmark_max_error: sol.landmark_max_error,
+                    mean_abs_mu,
+                    max_abs_mu,
+                    flipped_faces: sol.flipped_faces,
+                    repair_rounds: sol.repair_rounds,
+                    seconds: sol.seconds,
+                }
             })
             .collect(),
         inpaint_iterations: assembly.inpainting.as_ref().map_or(0, |r| r.history.len()),
