@@ -22,6 +22,7 @@ mod cauchy;
 mod cauchy_sum;
 mod direction;
 mod reconstruct;
+mod solver;
 mod step;
 
 pub use cauchy::triangle_cauchy;
@@ -30,4 +31,5 @@ pub use direction::{flow_direction, FixedPoints};
 pub use reconstruct::{
     mu_residual_l2, reconstruct, IterationRecord, ReconstructOptions, Reconstruction,
 };
+pub use solver::Solver;
 pub use step::{adaptive_step, flow_step, fold_threshold, AdaptiveStep, StepOptions};
