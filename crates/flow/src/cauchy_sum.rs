@@ -34,29 +34,56 @@ impl CauchySum {
         assert_eq!(q.len(), mesh.num_faces(), "one density value per face");
         let topology = mesh.topology();
         let mut local = vec![u32::MAX; mesh.num_vertices()];
-        let mut sum = Self {
-            points: Vec::new(),
-            edges: Vec::new(),
-            weights: Vec::new(),
-        };
-        for (e, &[lo, hi]) in topology.edges().iter().enumerate() {
+        let mut touched = Vec::new();
+        let mut sum = Self::empty();
+        for (e, &edge) in topology.edges().iter().enumerate() {
             let [forward, backward] = topology.edge_faces()[e];
             let density = forward.map_or(C64::new(0.0, 0.0), |t| q[t])
                 - backward.map_or(C64::new(0.0, 0.0), |t| q[t]);
-            if density == C64::new(0.0, 0.0) {
-                continue;
-            }
-            let mut index = |v: usize| {
-                if local[v] == u32::MAX {
-                    local[v] = sum.points.len() as u32;
-                    sum.points.push(f[v]);
-                }
-                local[v]
-            };
-            sum.edges.push([index(lo), index(hi)]);
-            sum.weights.push(density / (f[hi] - f[lo]));
+            sum.push_edge(edge, density, f, &mut local, &mut touched);
         }
         sum
+    }
+
+    pub(crate) fn empty() -> Self {
+        Self {
+            points: Vec::new(),
+            edges: Vec::new(),
+            weights: Vec::new(),
+        }
+    }
+
+    pub(crate) fn clear(&mut self) {
+        self.points.clear();
+        self.edges.clear();
+        self.weights.clear();
+    }
+
+    /// Keeps the mesh edge `lo → hi` with the density difference `density` (left face minus
+    /// right face) unless it is 0. `local` maps mesh vertices to `points` (`u32::MAX`: not
+    /// yet there); each vertex added to it is listed in `touched`, so the caller can reset it.
+    pub(crate) fn push_edge(
+        &mut self,
+        [lo, hi]: [usize; 2],
+        density: C64,
+        f: &[C64],
+        local: &mut [u32],
+        touched: &mut Vec<u32>,
+    ) {
+        if density == C64::new(0.0, 0.0) {
+            return;
+        }
+        let mut index = |v: usize| {
+            if local[v] == u32::MAX {
+                local[v] = self.points.len() as u32;
+                self.points.push(f[v]);
+                touched.push(v as u32);
+            }
+            local[v]
+        };
+        let ends = [index(lo), index(hi)];
+        self.edges.push(ends);
+        self.weights.push(density / (f[hi] - f[lo]));
     }
 
     /// Number of edges that contribute.

@@ -1,9 +1,9 @@
 //! The exact BHF direction `ḟ` of a PL map for a piecewise-constant change `ν` of its
 //! Beltrami coefficient (`shared/math/bhf.md` §2, paper §4.1).
 
-use crate::{CauchyScratch, CauchySum};
+use crate::evaluation::sums_at;
+use crate::{CauchyOptions, CauchyScratch, CauchySum};
 use bhf_mesh::{differentials, TriMesh, C64};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -27,7 +27,8 @@ impl FixedPoints {
 }
 
 /// `ḟ(w) = −(1/π) Σ_T q_T [C_T(W) − (W−Q)/(P−Q) C_T(P) + (W−P)/(P−Q) C_T(Q)]` with
-/// `q_T = ν_T f_z² / J`, `W = f(w)`, `P = f(p)`, `Q = f(q)`, evaluated exactly.
+/// `q_T = ν_T f_z² / J`, `W = f(w)`, `P = f(p)`, `Q = f(q)`, with the Cauchy sums evaluated as
+/// [`CauchyOptions::default`] picks (exact below a size, to 1e-10 above it).
 ///
 /// Inputs: `f` (`V`), a diffeomorphism (every `J > 0`); `nu` (`F`); `fixed`; `moving` (`V`
 /// flags, the vertices whose `ḟ` is wanted). Output: `ḟ` (`V`), zero at the fixed points and
@@ -39,6 +40,19 @@ pub fn flow_direction(
     nu: &[C64],
     fixed: FixedPoints,
     moving: &[bool],
+) -> Vec<C64> {
+    flow_direction_with(mesh, f, nu, fixed, moving, &CauchyOptions::default())
+}
+
+/// [`flow_direction`] with the Cauchy sums evaluated as `cauchy` says. The sums at the fixed
+/// points are always exact: every `ḟ(w)` uses them.
+pub fn flow_direction_with(
+    mesh: &TriMesh,
+    f: &[C64],
+    nu: &[C64],
+    fixed: FixedPoints,
+    moving: &[bool],
+    cauchy: &CauchyOptions,
 ) -> Vec<C64> {
     assert_eq!(nu.len(), mesh.num_faces(), "one ν per face");
     assert_eq!(
@@ -64,17 +78,12 @@ pub fn flow_direction(
     let targets: Vec<usize> = (0..mesh.num_vertices())
         .filter(|&v| moving[v] && v != fixed.p && v != fixed.q)
         .collect();
-    let values: Vec<C64> = targets
-        .par_iter()
-        .map_init(CauchyScratch::default, |scratch, &v| {
-            let w = f[v];
-            let s = sum.eval(w, scratch) - (w - q) / (p - q) * sum_p + (w - p) / (p - q) * sum_q;
-            -s / PI
-        })
-        .collect();
+    let points: Vec<C64> = targets.iter().map(|&v| f[v]).collect();
+    let sums = sums_at(mesh, f, &density, &sum, &points, cauchy);
     let mut fdot = vec![C64::new(0.0, 0.0); mesh.num_vertices()];
-    for (&v, value) in targets.iter().zip(values) {
-        fdot[v] = value;
+    for ((&v, &w), s) in targets.iter().zip(&points).zip(sums) {
+        let s = s - (w - q) / (p - q) * sum_p + (w - p) / (p - q) * sum_q;
+        fdot[v] = -s / PI;
     }
     fdot
 }

@@ -21,13 +21,19 @@
 mod cauchy;
 mod cauchy_sum;
 mod direction;
+mod evaluation;
+mod expansion;
+mod fast_sum;
+mod quadtree;
 mod reconstruct;
 mod solver;
 mod step;
 
 pub use cauchy::triangle_cauchy;
 pub use cauchy_sum::{CauchyScratch, CauchySum};
-pub use direction::{flow_direction, FixedPoints};
+pub use direction::{flow_direction, flow_direction_with, FixedPoints};
+pub use evaluation::{CauchyOptions, Method};
+pub use fast_sum::{fast_cauchy_sum, FastOptions, FastStats};
 pub use reconstruct::{
     mu_residual_l2, reconstruct, IterationRecord, ReconstructOptions, Reconstruction,
 };

@@ -38,7 +38,9 @@ impl FromStr for Solver {
         match s {
             "bhf" => Ok(Self::Bhf),
             "lbs" => Ok(Self::Lbs),
-            other => Err(format!("unknown solver {other:?} (expected \"bhf\" or \"lbs\")")),
+            other => Err(format!(
+                "unknown solver {other:?} (expected \"bhf\" or \"lbs\")"
+            )),
         }
     }
 }

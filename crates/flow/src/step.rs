@@ -1,18 +1,21 @@
 //! The adaptive step of the flow (`shared/math/bhf.md` §3, paper §4.2), and one whole flow
 //! step: direction toward a target μ, then the best safe step along it.
 
-use crate::{flow_direction, FixedPoints};
+use crate::{flow_direction_with, CauchyOptions, FixedPoints};
 use bhf_mesh::{count_flipped, differentials, Differential, TriMesh, C64};
 use serde::{Deserialize, Serialize};
 
-/// Limits of the step search.
+/// Limits of the step search, and how the direction is evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct StepOptions {
     /// The step never exceeds this fraction of the first time a face's Jacobian reaches 0
     /// (the paper's `t_thr / 2`).
     pub threshold_fraction: f64,
     /// Cap on the step when no face ever folds along the direction (`t_thr = ∞`).
     pub max_step: f64,
+    /// The evaluation of the direction's Cauchy sums.
+    pub cauchy: CauchyOptions,
 }
 
 impl Default for StepOptions {
@@ -20,6 +23,7 @@ impl Default for StepOptions {
         Self {
             threshold_fraction: 0.5,
             max_step: 1e3,
+            cauchy: CauchyOptions::default(),
         }
     }
 }
@@ -241,7 +245,7 @@ pub fn flow_step(
             }
         })
         .collect();
-    let fdot = flow_direction(mesh, f, &nu, fixed, moving);
+    let fdot = flow_direction_with(mesh, f, &nu, fixed, moving, &options.cauchy);
     let step = adaptive_step(mesh, f, &fdot, target, weights, options);
     for (v, d) in f.iter_mut().zip(&fdot) {
         *v += step.t * d;

@@ -1,18 +1,41 @@
-//! `bhf bench`: wall-clock time of one dense BHF direction on regular grids, on one thread
-//! and on all threads, measured side by side in the same run.
+//! `bhf bench`: wall-clock time of one BHF direction (dense and fast) on regular grids and of
+//! Algorithm 2 end to end, every row measured in the same run, so ratios can be read off.
 
-use anyhow::{ensure, Result};
-use bhf_flow::{flow_direction, FixedPoints};
+use anyhow::{ensure, Context, Result};
+use bhf_flow::{flow_direction_with, CauchyOptions, FastOptions, FixedPoints, Method};
 use bhf_mesh::{grid, AnalyticMap, TriMesh, C64};
+use bhf_refine::{refine, RefineOptions};
 use clap::Args;
 use serde::Serialize;
 use std::time::Instant;
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Grid sizes in points per side (odd: 33 is a 32×32-cell grid).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![33, 65, 129])]
+    /// Grid sizes of the direction rows, in points per side (odd: 65 is a 64×64-cell grid).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![65, 129, 257, 513])]
     pub sizes: Vec<usize>,
+    /// Largest size at which the dense direction runs in full; above it, dense runs on a
+    /// sample of vertices only, to measure the fast one's error.
+    #[arg(long, default_value_t = 129)]
+    pub dense_max: usize,
+    /// Vertices of that sample.
+    #[arg(long, default_value_t = 1000)]
+    pub sample: usize,
+    /// Refinement rows, `coarse:fine` in points per side (`--refine ""`: none).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![String::from("17:129"), String::from("65:513")])]
+    pub refine: Vec<String>,
+    /// Thread counts of every row (default: all available).
+    #[arg(long, value_delimiter = ',')]
+    pub thread_counts: Vec<usize>,
+    /// Requested relative tolerance of the fast evaluation.
+    #[arg(long, default_value_t = 1e-10)]
+    pub tolerance: f64,
+    /// Leaf size of the fast evaluation's quadtree.
+    #[arg(long, default_value_t = FastOptions::default().leaf_size)]
+    pub leaf_size: usize,
+    /// Separation (convergence rate) of the fast evaluation's far interactions.
+    #[arg(long, default_value_t = FastOptions::default().separation)]
+    pub separation: f64,
     /// Print one JSON object per row instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -26,8 +49,11 @@ struct Row {
     method: &'static str,
     threads: usize,
     seconds: f64,
-    /// Largest |ḟ_threads − ḟ_1 thread| / max |ḟ|: 0 means bit-identical.
-    max_rel_diff: f64,
+    /// Largest difference from the dense result over `compared` vertices, relative to the
+    /// dense result's largest value (0 for dense itself; null where dense did not run).
+    max_rel_diff: Option<f64>,
+    compared: usize,
+    tolerance: Option<f64>,
 }
 
 pub fn run(args: &BenchArgs) -> Result<()> {
@@ -35,65 +61,186 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         args.sizes.iter().all(|&s| s >= 3 && s % 2 == 1),
         "--sizes must be odd numbers ≥ 3"
     );
-    let all = rayon::current_num_threads();
-    if !args.json {
-        println!("one dense BHF direction, all faces active ({all} threads available)");
-        println!(
-            "{:<16} {:>8} {:>8} {:>8} {:>10} {:>10}",
-            "case", "vertices", "faces", "threads", "seconds", "speedup"
-        );
-    }
+    ensure!(
+        args.tolerance > 0.0 && args.tolerance < 1.0,
+        "--tolerance must lie in (0, 1)"
+    );
+    let threads = if args.thread_counts.is_empty() {
+        vec![rayon::current_num_threads()]
+    } else {
+        args.thread_counts.clone()
+    };
+    ensure!(
+        threads.iter().all(|&t| t > 0),
+        "--thread-counts must be ≥ 1"
+    );
+    ensure!(args.leaf_size > 0, "--leaf-size must be ≥ 1");
+    ensure!(
+        args.separation > 0.0 && args.separation < 1.0,
+        "--separation must lie in (0, 1)"
+    );
+    let refinements = args
+        .refine
+        .iter()
+        .filter(|r| !r.trim().is_empty())
+        .map(|r| parse_refinement(r))
+        .collect::<Result<Vec<_>>>()?;
+    let mut table = Table::new(args.json);
     for &size in &args.sizes {
-        let mesh = grid(size - 1);
-        let case = format!("direction {size}x{size}");
-        let (single, reference) = time_direction(&mesh, 1)?;
-        let (parallel, values) = time_direction(&mesh, all)?;
-        let rows = [
-            Row {
-                case: case.clone(),
-                vertices: mesh.num_vertices(),
-                faces: mesh.num_faces(),
-                method: "dense",
-                threads: 1,
-                seconds: single,
-                max_rel_diff: 0.0,
-            },
-            Row {
-                case,
-                vertices: mesh.num_vertices(),
-                faces: mesh.num_faces(),
-                method: "dense",
-                threads: all,
-                seconds: parallel,
-                max_rel_diff: max_rel_diff(&values, &reference),
-            },
-        ];
-        for row in &rows {
-            if args.json {
-                println!("{}", serde_json::to_string(row)?);
-            } else {
-                println!(
-                    "{:<16} {:>8} {:>8} {:>8} {:>10.3} {:>10}",
-                    row.case,
-                    row.vertices,
-                    row.faces,
-                    row.threads,
-                    row.seconds,
-                    if row.threads == 1 {
-                        String::from("1.00")
-                    } else {
-                        format!("{:.2}", single / row.seconds)
-                    }
-                );
-            }
+        for &t in &threads {
+            direction_rows(args, size, t, &mut table)?;
+        }
+    }
+    for &(coarse, fine) in &refinements {
+        for &t in &threads {
+            refinement_rows(args, coarse, fine, t, &mut table)?;
         }
     }
     Ok(())
 }
 
-/// Seconds of one direction on `threads` threads (best of as many runs as fit in ~1 s, at
-/// least one), and the direction itself.
-fn time_direction(mesh: &TriMesh, threads: usize) -> Result<(f64, Vec<C64>)> {
+fn parse_refinement(text: &str) -> Result<(usize, usize)> {
+    let parsed = text.split_once(':').and_then(|(c, f)| {
+        Some((
+            c.trim().parse::<usize>().ok()?,
+            f.trim().parse::<usize>().ok()?,
+        ))
+    });
+    let (coarse, fine) = parsed.with_context(|| {
+        format!("--refine {text:?}: expected coarse:fine in points per side, e.g. 17:129")
+    })?;
+    ensure!(
+        coarse >= 3 && fine > coarse && (fine - 1) % (coarse - 1) == 0,
+        "--refine {text:?}: the fine grid's cells must divide into the coarse grid's"
+    );
+    Ok((coarse, fine))
+}
+
+fn options(args: &BenchArgs, method: Method) -> CauchyOptions {
+    CauchyOptions {
+        method,
+        fast: FastOptions {
+            tolerance: args.tolerance,
+            leaf_size: args.leaf_size,
+            separation: args.separation,
+        },
+    }
+}
+
+/// The dense and the fast direction on one grid: dense in full up to `--dense-max`, on a
+/// sample of vertices above it.
+fn direction_rows(args: &BenchArgs, size: usize, threads: usize, table: &mut Table) -> Result<()> {
+    let mesh = grid(size - 1);
+    let case = format!("direction {size}x{size}");
+    let row = |method, seconds, max_rel_diff, compared, tolerance| Row {
+        case: case.clone(),
+        vertices: mesh.num_vertices(),
+        faces: mesh.num_faces(),
+        method,
+        threads,
+        seconds,
+        max_rel_diff,
+        compared,
+        tolerance,
+    };
+    let all = vec![true; mesh.num_vertices()];
+    let (fast_seconds, fast) = time_direction(&mesh, &all, threads, options(args, Method::Fast))?;
+    let sample = if size <= args.dense_max {
+        all
+    } else {
+        sample_mask(mesh.num_vertices(), args.sample)
+    };
+    let (dense_seconds, dense) =
+        time_direction(&mesh, &sample, threads, options(args, Method::Dense))?;
+    let compared = sample.iter().filter(|&&m| m).count();
+    let diff = max_rel_diff(&fast, &dense, &sample);
+    if size <= args.dense_max {
+        table.push(row("dense", dense_seconds, Some(0.0), compared, None))?;
+    }
+    table.push(row(
+        "fast",
+        fast_seconds,
+        Some(diff),
+        compared,
+        Some(args.tolerance),
+    ))
+}
+
+/// Algorithm 2 from a `coarse²` sample of the distorted map to `fine²`, with fast sums, and
+/// with dense ones up to `--dense-max`.
+fn refinement_rows(
+    args: &BenchArgs,
+    coarse: usize,
+    fine: usize,
+    threads: usize,
+    table: &mut Table,
+) -> Result<()> {
+    let coarse_mesh = grid(coarse - 1);
+    let f0 = AnalyticMap::Distorted.apply(&coarse_mesh.source_points());
+    let fine_mesh = grid(fine - 1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let run = |method| -> Result<(f64, Vec<C64>)> {
+        let mut options = RefineOptions::default();
+        options.step.cauchy = self::options(args, method);
+        let clock = Instant::now();
+        let result = pool.install(|| refine(&coarse_mesh, &f0, &fine_mesh, &options, |_| {}))?;
+        Ok((clock.elapsed().as_secs_f64(), result.map))
+    };
+    let (fast_seconds, fast) = run(Method::Fast)?;
+    let dense = if fine <= args.dense_max {
+        Some(run(Method::Dense)?)
+    } else {
+        None
+    };
+    let case = format!("refine {coarse}->{fine}");
+    let row = |method, seconds, max_rel_diff, compared, tolerance| Row {
+        case: case.clone(),
+        vertices: fine_mesh.num_vertices(),
+        faces: fine_mesh.num_faces(),
+        method,
+        threads,
+        seconds,
+        max_rel_diff,
+        compared,
+        tolerance,
+    };
+    let everywhere = vec![true; fine_mesh.num_vertices()];
+    let diff = dense
+        .as_ref()
+        .map(|(_, d)| max_rel_diff(&fast, d, &everywhere));
+    let compared = if dense.is_some() {
+        fine_mesh.num_vertices()
+    } else {
+        0
+    };
+    if let Some((seconds, _)) = dense {
+        table.push(row("dense", seconds, Some(0.0), compared, None))?;
+    }
+    table.push(row(
+        "fast",
+        fast_seconds,
+        diff,
+        compared,
+        Some(args.tolerance),
+    ))
+}
+
+/// Every `n/count`-th vertex.
+fn sample_mask(n: usize, count: usize) -> Vec<bool> {
+    let stride = (n / count.max(1)).max(1);
+    (0..n).map(|v| v % stride == stride / 2).collect()
+}
+
+/// Seconds of one direction of the quadratic map toward a smooth ν on `threads` threads (best
+/// of as many runs as fit in ~1 s, at least one), and the direction itself.
+fn time_direction(
+    mesh: &TriMesh,
+    moving: &[bool],
+    threads: usize,
+    cauchy: CauchyOptions,
+) -> Result<(f64, Vec<C64>)> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
@@ -105,11 +252,10 @@ fn time_direction(mesh: &TriMesh, threads: usize) -> Result<(f64, Vec<C64>)> {
         })
         .collect();
     let fixed = FixedPoints::at_zero_and_one(mesh);
-    let moving = vec![true; mesh.num_vertices()];
     let (mut best, mut spent, mut values) = (f64::INFINITY, 0.0, Vec::new());
     while spent < 1.0 || values.is_empty() {
         let clock = Instant::now();
-        values = pool.install(|| flow_direction(mesh, &f, &nu, fixed, &moving));
+        values = pool.install(|| flow_direction_with(mesh, &f, &nu, fixed, moving, &cauchy));
         let seconds = clock.elapsed().as_secs_f64();
         best = best.min(seconds);
         spent += seconds;
@@ -117,11 +263,71 @@ fn time_direction(mesh: &TriMesh, threads: usize) -> Result<(f64, Vec<C64>)> {
     Ok((best, values))
 }
 
-fn max_rel_diff(a: &[C64], b: &[C64]) -> f64 {
-    let scale = b.iter().map(|v| v.norm()).fold(0.0, f64::max);
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).norm())
-        .fold(0.0, f64::max)
-        / scale
+/// `max |a − b| / max |b|` over the vertices in `mask`.
+fn max_rel_diff(a: &[C64], b: &[C64], mask: &[bool]) -> f64 {
+    let picked = || (0..b.len()).filter(|&v| mask[v]);
+    let scale = picked().map(|v| b[v].norm()).fold(0.0, f64::max);
+    picked().map(|v| (a[v] - b[v]).norm()).fold(0.0, f64::max) / scale
+}
+
+/// Rows as a table, with the fast/dense speed-up of each case, or as JSON lines.
+struct Table {
+    json: bool,
+    dense_seconds: Option<(String, usize, f64)>,
+}
+
+impl Table {
+    fn new(json: bool) -> Self {
+        if !json {
+            println!(
+                "{:<22} {:>8} {:>8} {:>6} {:>3} {:>10} {:>10} {:>8} {:>8}",
+                "case",
+                "vertices",
+                "faces",
+                "method",
+                "thr",
+                "seconds",
+                "rel.diff",
+                "compared",
+                "speedup"
+            );
+        }
+        Self {
+            json,
+            dense_seconds: None,
+        }
+    }
+
+    fn push(&mut self, row: Row) -> Result<()> {
+        if self.json {
+            println!("{}", serde_json::to_string(&row)?);
+            return Ok(());
+        }
+        let key = (row.case.clone(), row.threads);
+        let speedup = match (&self.dense_seconds, row.method) {
+            (Some((case, threads, dense)), "fast") if (case.clone(), *threads) == key => {
+                format!("{:.1}", dense / row.seconds)
+            }
+            _ => String::from("-"),
+        };
+        if row.method == "dense" {
+            self.dense_seconds = Some((row.case.clone(), row.threads, row.seconds));
+        }
+        let diff = row
+            .max_rel_diff
+            .map_or(String::from("-"), |d| format!("{d:.2e}"));
+        println!(
+            "{:<22} {:>8} {:>8} {:>6} {:>3} {:>10.3} {:>10} {:>8} {:>8}",
+            row.case,
+            row.vertices,
+            row.faces,
+            row.method,
+            row.threads,
+            row.seconds,
+            diff,
+            row.compared,
+            speedup
+        );
+        Ok(())
+    }
 }
