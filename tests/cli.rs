@@ -282,6 +282,9 @@ fn inpaint_restores_a_hole_and_refuses_bad_masks() {
     assert_eq!(rows[0]["method"], "bhf");
     assert_eq!(rows[0]["flipped_faces"], 0);
     assert_eq!(rows[0]["known_max_deviation"], 0.0);
+    assert_eq!(rows[1]["method"], "lbs");
+    assert_eq!(rows[1]["known_max_deviation"], 0.0);
+    assert_lbs_row_and_file(&rows[1], &out_dir);
     for name in [
         "input.vtp",
         "bhf.vtp",
@@ -342,6 +345,29 @@ fn inpaint_restores_a_hole_and_refuses_bad_masks() {
         "{stderr}"
     );
     assert!(!refused.exists());
+}
+
+/// Runs `bhf` on bad input and checks the refusal: exit `code` (a panic would be 101), every
+/// word of `expect` in the message, no `output` written.
+fn assert_refused(args: &[&str], code: i32, output: &Path, expect: &[&str]) {
+    let out = bhf(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "{args:?}: {stderr}");
+    for word in expect {
+        assert!(
+            stderr.contains(word),
+            "{args:?}: message lacks '{word}': {stderr}"
+        );
+    }
+    assert!(!output.exists(), "{args:?}: an output was written");
+}
+
+/// An experiment's `lbs` row has the μ residual, and its map file exists exactly when it
+/// folds nothing.
+fn assert_lbs_row_and_file(row: &serde_json::Value, out_dir: &Path) {
+    assert!(row["mu_residual_l2"].as_f64().unwrap() >= 0.0, "{row}");
+    let flipped = row["flipped_faces"].as_u64().unwrap();
+    assert_eq!(out_dir.join("lbs.vtp").exists(), flipped == 0, "{row}");
 }
 
 #[test]
@@ -415,22 +441,20 @@ fn refine_reproduces_the_coarse_nodes_and_refuses_a_size_that_does_not_divide() 
     }
 
     let refused = dir.path().join("refused.vtp");
-    let out = bhf(&[
-        "refine",
-        "--input",
-        path_str(&coarse),
-        "--fine",
-        "30",
-        "--output",
-        path_str(&refused),
-    ]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(
-        stderr.contains("coarse.vtp") && stderr.contains("not a multiple of 8"),
-        "{stderr}"
+    assert_refused(
+        &[
+            "refine",
+            "--input",
+            path_str(&coarse),
+            "--fine",
+            "30",
+            "--output",
+            path_str(&refused),
+        ],
+        1,
+        &refused,
+        &["coarse.vtp", "not a multiple of 8"],
     );
-    assert!(!refused.exists());
 }
 
 #[test]
@@ -446,6 +470,8 @@ fn texture_refinement_writes_tcoords_and_a_figure() {
     let s = bhf_ok(&["run", path_str(&config)]);
     assert_eq!(s["rows"][0]["method"], "bhf");
     assert_eq!(s["rows"][0]["flipped_faces"], 0);
+    assert_eq!(s["rows"][1]["method"], "lbs");
+    assert_lbs_row_and_file(&s["rows"][1], &out_dir);
     assert_eq!(s["coarse_max_deviation"], 0.0);
     for name in ["coarse.vtp", "bhf.vtp", "truth.vtp"] {
         let m = read_mesh(&out_dir.join(name)).unwrap();
@@ -549,4 +575,168 @@ fn the_main_job_refuses_bad_landmarks_and_groups() {
         assert!(stderr.contains(expect), "{expect}: {stderr}");
         assert!(!dir.path().join("out/summary.json").exists());
     }
+}
+
+/// A map file on the regular grid of `n` cells: the point arrays `f` (the map of each point
+/// `[x, y]`) and `unknown` (1 where `hole` holds).
+fn grid_map_file(
+    path: &Path,
+    n: usize,
+    map: impl Fn([f64; 2]) -> [f64; 2],
+    hole: impl Fn([f64; 2]) -> bool,
+) {
+    let mesh = bhf_mesh::grid(n);
+    let xy: Vec<[f64; 2]> = mesh.positions().iter().map(|p| [p[0], p[1]]).collect();
+    let f = xy.iter().flat_map(|&p| {
+        let w = map(p);
+        [w[0], w[1], 0.0]
+    });
+    let unknown = xy.iter().map(|&p| f64::from(u8::from(hole(p))));
+    let data = bhf_io::MeshData {
+        points: mesh.positions().to_vec(),
+        triangles: mesh.faces().to_vec(),
+        point_data: vec![
+            bhf_io::DataArray::new("f", 3, f.collect()),
+            bhf_io::DataArray::new("unknown", 1, unknown.collect()),
+        ],
+        ..Default::default()
+    };
+    bhf_io::write_mesh(path, &data).unwrap();
+}
+
+/// Writes the config of a `job` from `input` to `output`, `rest` (keys, tables) after.
+fn job_config(path: &Path, job: &str, input: &Path, output: &Path, rest: &str) {
+    let head = format!(
+        "job = \"{job}\"\ninput = \"{}\"\noutput = \"{}\"\n",
+        path_str(input),
+        path_str(output)
+    );
+    std::fs::write(path, head + rest).unwrap();
+}
+
+#[test]
+fn lbs_inpainting_runs_from_a_config_and_a_folding_one_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("smooth.vtp");
+    let output = dir.path().join("smooth_lbs.vtp");
+    grid_map_file(
+        &input,
+        16,
+        |[x, y]| [x + 0.1 * x * y, y + 0.05 * x * x],
+        |[x, y]| x.hypot(y) < 0.4,
+    );
+    let config = dir.path().join("lbs.toml");
+    job_config(
+        &config,
+        "inpaint",
+        &input,
+        &output,
+        "[options]\nsolver = \"lbs\"\n",
+    );
+    let s = bhf_ok(&["run", path_str(&config)]);
+    assert_eq!(s["solver"], "lbs");
+    assert_eq!(s["iterations"], 0);
+    assert_eq!(s["flipped_faces"], 0);
+    assert_eq!(s["known_max_deviation"], 0.0);
+    assert!(read_mesh(&output).is_ok());
+
+    // The identity outside, a half turn inside, both conformal: the linear Beltrami solution
+    // is the harmonic map between them, which folds the ring.
+    let sup = |x: f64, y: f64| x.abs().max(y.abs());
+    let twist = dir.path().join("twist.vtp");
+    grid_map_file(
+        &twist,
+        16,
+        |[x, y]| if sup(x, y) < 0.5 { [-x, -y] } else { [x, y] },
+        |[x, y]| (0.3..=0.7).contains(&sup(x, y)),
+    );
+    let refused = dir.path().join("twist_lbs.vtp");
+    assert_refused(
+        &[
+            "inpaint",
+            "--solver",
+            "lbs",
+            "--input",
+            path_str(&twist),
+            "--output",
+            path_str(&refused),
+        ],
+        1,
+        &refused,
+        &[
+            "twist.vtp",
+            "linear Beltrami solution folds",
+            "use solver = \"bhf\"",
+        ],
+    );
+}
+
+#[test]
+fn lbs_refinement_keeps_the_coarse_nodes_and_a_bad_solver_name_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let coarse = dir.path().join("coarse.vtp");
+    let distorted = |[x, y]: [f64; 2]| {
+        let w = bhf_mesh::AnalyticMap::Distorted.eval(bhf_mesh::C64::new(x, y));
+        [w.re, w.im]
+    };
+    grid_map_file(&coarse, 8, distorted, |_| false);
+    let fine = dir.path().join("fine.vtp");
+    let s = bhf_ok(&[
+        "refine",
+        "--solver",
+        "lbs",
+        "--input",
+        path_str(&coarse),
+        "--factor",
+        "4",
+        "--output",
+        path_str(&fine),
+    ]);
+    assert_eq!(s["solver"], "lbs");
+    assert_eq!(s["iterations"], 0);
+    assert_eq!(s["flipped_faces"], 0);
+    let f = read_mesh(&fine).unwrap().point_array("f").unwrap().clone();
+    let f0 = read_mesh(&coarse)
+        .unwrap()
+        .point_array("f")
+        .unwrap()
+        .clone();
+    for j in 0..=8 {
+        for i in 0..=8 {
+            assert_eq!(f.tuple(4 * j * 33 + 4 * i), f0.tuple(j * 9 + i));
+        }
+    }
+
+    let config = dir.path().join("bad.toml");
+    let refused = dir.path().join("refused.vtp");
+    job_config(
+        &config,
+        "refine",
+        &coarse,
+        &refused,
+        "factor = 2\n[options]\nsolver = \"flow\"\n",
+    );
+    assert_refused(
+        &["run", path_str(&config)],
+        1,
+        &refused,
+        &["bad.toml", "options.solver", "flow", "`lbs`"],
+    );
+    // A bad flag value is a usage error (clap's exit code 2) naming the flag.
+    assert_refused(
+        &[
+            "refine",
+            "--solver",
+            "flow",
+            "--input",
+            path_str(&coarse),
+            "--factor",
+            "2",
+            "--output",
+            path_str(&refused),
+        ],
+        2,
+        &refused,
+        &["--solver", "flow"],
+    );
 }

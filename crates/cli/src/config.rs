@@ -9,15 +9,40 @@ use bhf_refine::RefineOptions;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
-/// One job of the pipeline.
-#[derive(Debug, Deserialize)]
-#[serde(tag = "job", rename_all = "snake_case")]
+/// One job of the pipeline: the config's `job` key names the kind, the other keys are that
+/// kind's fields.
+#[derive(Debug)]
 pub enum Job {
     Inpaint(InpaintJob),
     InpaintExperiment(InpaintExperimentJob),
     Refine(RefineJob),
     RefineExperiment(RefineExperimentJob),
     Cortex(CortexJob),
+}
+
+impl Job {
+    /// The job a config's text describes. The `job` key is taken first and the rest is read
+    /// as that kind's table, so that an error names the key it is about (``in
+    /// `options.solver` ``): a serde internally tagged enum buffers the table and loses it.
+    fn parse(text: &str) -> Result<Self, String> {
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+        let kind = match table.remove("job") {
+            Some(toml::Value::String(kind)) => kind,
+            Some(other) => return Err(format!("`job` must be a string, not {other}")),
+            None => return Err("missing field `job`".into()),
+        };
+        let job = match kind.as_str() {
+            "inpaint" => table.try_into().map(Self::Inpaint),
+            "inpaint_experiment" => table.try_into().map(Self::InpaintExperiment),
+            "refine" => table.try_into().map(Self::Refine),
+            "refine_experiment" => table.try_into().map(Self::RefineExperiment),
+            "cortex" => table.try_into().map(Self::Cortex),
+            other => return Err(format!(
+                "unknown job `{other}`, expected one of `inpaint`, `inpaint_experiment`, `refine`, `refine_experiment`, `cortex`"
+            )),
+        };
+        job.map_err(|e| e.to_string())
+    }
 }
 
 /// The main job: a hemisphere and its landmark curves in, a landmark-matching
@@ -192,8 +217,7 @@ fn default_panel_pixels() -> usize {
 pub fn read_job(path: &Path) -> Result<Job> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("{}: cannot read the config", shown(path)))?;
-    toml::from_str(&text)
-        .map_err(|e| anyhow::anyhow!("{}: {}", shown(path), e.to_string().trim_end()))
+    Job::parse(&text).map_err(|e| anyhow::anyhow!("{}: {}", shown(path), e.trim_end()))
 }
 
 #[cfg(test)]
@@ -203,15 +227,32 @@ mod tests {
     #[test]
     fn a_typo_in_a_key_is_an_error() {
         let good = "job = \"inpaint\"\ninput = \"a.vtp\"\noutput = \"b.vtp\"\n[options]\nmu_fill = \"harmonic\"\n";
-        assert!(toml::from_str::<Job>(good).is_ok());
+        assert!(Job::parse(good).is_ok());
         let typo = good.replace("mu_fill", "mu_fil");
-        assert!(toml::from_str::<Job>(&typo)
-            .unwrap_err()
-            .to_string()
-            .contains("mu_fil"));
+        assert!(Job::parse(&typo).unwrap_err().contains("mu_fil"));
         let top =
             format!("{good}\nouptut = 3\n").replace("\n[options]\nmu_fill = \"harmonic\"\n", "");
-        assert!(toml::from_str::<Job>(&top).is_err());
-        assert!(toml::from_str::<Job>("job = \"paint\"").is_err());
+        assert!(Job::parse(&top).unwrap_err().contains("ouptut"));
+        assert!(Job::parse("job = \"paint\"").unwrap_err().contains("paint"));
+        assert!(Job::parse("input = \"a.vtp\"").unwrap_err().contains("job"));
+    }
+
+    #[test]
+    fn the_solver_is_an_option_and_a_bad_name_names_its_key() {
+        let lbs = "job = \"refine\"\ninput = \"a.vtp\"\noutput = \"b.vtp\"\n[options]\nsolver = \"lbs\"\n";
+        match Job::parse(lbs) {
+            Ok(Job::Refine(job)) => assert_eq!(job.options.solver, bhf_flow::Solver::Lbs),
+            other => panic!("{other:?}"),
+        }
+        let inpaint = lbs.replace("\"refine\"", "\"inpaint\"");
+        match Job::parse(&inpaint) {
+            Ok(Job::Inpaint(job)) => assert_eq!(job.options.solver, bhf_flow::Solver::Lbs),
+            other => panic!("{other:?}"),
+        }
+        let err = Job::parse(&lbs.replace("\"lbs\"", "\"flow\"")).unwrap_err();
+        assert!(
+            err.contains("options.solver") && err.contains("flow") && err.contains("`lbs`"),
+            "{err}"
+        );
     }
 }

@@ -1,6 +1,7 @@
 //! `Σ_T q_T C_T(c)` over the image triangles of a PL map, summed per edge with each vertex's
 //! logarithm computed once per target point (`shared/math/bhf.md` §2, "two savings").
 
+use crate::atan2::atan2;
 use bhf_mesh::{TriMesh, C64};
 use std::f64::consts::PI;
 
@@ -20,11 +21,34 @@ pub struct CauchySum {
     weights: Vec<C64>,
 }
 
-/// Per-target work space for [`CauchySum::eval`]: one entry per active vertex.
+/// Per-target work space for [`CauchySum::eval`]: one entry per active vertex `v` in each of
+/// `Re(v−c)`, `Im(v−c)`, `ln|v−c|`, `arg(v−c)`, kept apart so that the passes that fill them
+/// run as vector loops.
 #[derive(Debug, Clone, Default)]
 pub struct CauchyScratch {
-    /// `(Re(v−c), Im(v−c), ln|v−c|, arg(v−c))`.
-    vertex: Vec<[f64; 4]>,
+    dx: Vec<f64>,
+    dy: Vec<f64>,
+    log: Vec<f64>,
+    arg: Vec<f64>,
+}
+
+impl CauchyScratch {
+    fn fill(&mut self, points: &[C64], c: C64) {
+        self.dx.clear();
+        self.dx.extend(points.iter().map(|p| p.re - c.re));
+        self.dy.clear();
+        self.dy.extend(points.iter().map(|p| p.im - c.im));
+        self.log.clear();
+        self.log.extend(
+            self.dx
+                .iter()
+                .zip(&self.dy)
+                .map(|(x, y)| 0.5 * (x * x + y * y).ln()),
+        );
+        self.arg.clear();
+        self.arg
+            .extend(self.dx.iter().zip(&self.dy).map(|(&x, &y)| atan2(y, x)));
+    }
 }
 
 impl CauchySum {
@@ -93,29 +117,25 @@ impl CauchySum {
 
     /// `Σ_T q_T ∬_{f(T)} dA(u) / (u − c)`, exactly, for any point `c`.
     pub fn eval(&self, c: C64, scratch: &mut CauchyScratch) -> C64 {
-        scratch.vertex.clear();
-        scratch.vertex.extend(self.points.iter().map(|&p| {
-            let (dx, dy) = (p.re - c.re, p.im - c.im);
-            [dx, dy, 0.5 * (dx * dx + dy * dy).ln(), dy.atan2(dx)]
-        }));
-        let vertex = &scratch.vertex;
+        scratch.fill(&self.points, c);
+        let CauchyScratch { dx, dy, log, arg } = scratch;
         let (mut re, mut im) = (0.0, 0.0);
         for (&[a, b], w) in self.edges.iter().zip(&self.weights) {
-            let [ax, ay, alog, aarg] = vertex[a as usize];
-            let [bx, by, blog, barg] = vertex[b as usize];
+            let (a, b) = (a as usize, b as usize);
+            let (ax, ay, bx, by) = (dx[a], dy[a], dx[b], dy[b]);
             let cross = ax * by - ay * bx;
             // cross · L → 0 as c nears the edge's line; an exact 0 covers c at an end point,
             // where the logarithm is −∞.
             if cross == 0.0 {
                 continue;
             }
-            let mut angle = barg - aarg;
+            let mut angle = arg[b] - arg[a];
             if angle > PI {
                 angle -= 2.0 * PI;
             } else if angle <= -PI {
                 angle += 2.0 * PI;
             }
-            let (lr, li) = (cross * (blog - alog), cross * angle);
+            let (lr, li) = (cross * (log[b] - log[a]), cross * angle);
             re += w.re * lr - w.im * li;
             im += w.re * li + w.im * lr;
         }

@@ -18,6 +18,7 @@
 //! assert!((triangle_cauchy(&t, c) + 0.5 / c).norm() < 1e-2 * (0.5 / c).norm());
 //! ```
 
+mod atan2;
 mod cauchy;
 mod cauchy_sum;
 mod direction;

@@ -22,6 +22,8 @@ pub enum InpaintError {
     Fill(#[from] DirichletError),
     #[error("the harmonic start folds {0} faces and the mesh is not planar, so there is no affine start to fall back on")]
     NoDiffeomorphicStart(usize),
+    #[error("the linear Beltrami solution folds {0} faces; use solver = \"bhf\"")]
+    LinearBeltramiFolds(usize),
     #[error("could not restore the known values without folding a face in {iterations} iterations (largest deviation left {deviation:e})")]
     RestoreFailed { iterations: usize, deviation: f64 },
 }

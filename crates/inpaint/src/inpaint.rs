@@ -3,10 +3,12 @@
 
 use crate::{fill_mu, InpaintError, MuFill, Restorer, TvOptions};
 use bhf_flow::{
-    adaptive_step, flow_direction, mu_residual_l2, AdaptiveStep, FixedPoints, StepOptions,
+    adaptive_step, flow_direction_with, mu_residual_l2, AdaptiveStep, FixedPoints, Solver,
+    StepOptions,
 };
 use bhf_mesh::{
-    beltrami_coefficients, count_flipped, differentials, LinearBeltramiSolver, TriMesh, C64,
+    beltrami_coefficients, count_flipped, differentials, DirichletError, LinearBeltramiSolver,
+    TriMesh, C64,
 };
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -26,6 +28,9 @@ pub struct InpaintOptions {
     /// The two vertices the flow keeps fixed; both must be known (default: a known vertex
     /// near the middle of the known ones and the known vertex farthest from it).
     pub fixed: Option<FixedPoints>,
+    /// `Bhf`: the flow loop. `Lbs`: one linear Beltrami solve toward the same target μ with
+    /// `f0` on the known vertices, no flow steps (the loop options are then unused).
+    pub solver: Solver,
 }
 
 impl Default for InpaintOptions {
@@ -37,6 +42,7 @@ impl Default for InpaintOptions {
             stall_tolerance: 1e-3,
             step: StepOptions::default(),
             fixed: None,
+            solver: Solver::Bhf,
         }
     }
 }
@@ -82,7 +88,10 @@ pub struct Inpainting {
     pub initialization: Initialization,
     pub fixed: FixedPoints,
     pub initial_mu_residual_l2: f64,
+    /// Empty for [`Solver::Lbs`]: its one solve is the start, `initial_mu_residual_l2` its
+    /// residual.
     pub history: Vec<InpaintRecord>,
+    pub solver: Solver,
 }
 
 impl Inpainting {
@@ -96,26 +105,144 @@ impl Inpainting {
 /// Inpaints `f0` (`V`) on the vertices flagged `unknown` (`V`).
 ///
 /// Known faces (all three vertices known) keep `μ(f0)`; μ is filled into the other faces by
-/// `options.mu_fill`. Starting from a diffeomorphism, each iteration takes an exact BHF step
-/// toward that μ (all vertices but the two fixed ones move) and restores `f = f0` on the known
-/// vertices as far as no face folds. Errors: nothing or everything unknown, a folded or
-/// non-finite known part, fixed vertices that are unknown, unknown vertices cut off from all
-/// known ones, known values that cannot be restored.
+/// `options.mu_fill`. With [`Solver::Bhf`], starting from a diffeomorphism, each iteration
+/// takes an exact BHF step toward that μ (all vertices but the two fixed ones move) and
+/// restores `f = f0` on the known vertices as far as no face folds. With [`Solver::Lbs`] the
+/// map is the one linear Beltrami solve of [`linear_beltrami_inpainting`], refused if it folds.
+/// Errors: nothing or everything unknown, a folded or non-finite known part, fixed vertices
+/// that are unknown, unknown vertices cut off from all known ones, known values that cannot
+/// be restored, a folding linear Beltrami solution.
 pub fn inpaint(
     mesh: &TriMesh,
     f0: &[C64],
     unknown: &[bool],
     options: &InpaintOptions,
+    progress: impl FnMut(&InpaintRecord),
+) -> Result<Inpainting, InpaintError> {
+    let problem = Problem::new(mesh, f0, unknown, options)?;
+    match options.solver {
+        Solver::Bhf => flow_inpainting(mesh, f0, problem, options, progress),
+        Solver::Lbs => problem.linear_beltrami(mesh, f0)?.checked(),
+    }
+}
+
+/// The linear Beltrami solution of the inpainting problem: the target μ of [`inpaint`] (the
+/// same fill), `f0` on the known vertices, one sparse solve. It may fold: the comparison
+/// experiments report it like the coordinate-interpolation baselines, while [`inpaint`] with
+/// [`Solver::Lbs`] refuses it then. Errors: those of the input checks and the fill.
+pub fn linear_beltrami_inpainting(
+    mesh: &TriMesh,
+    f0: &[C64],
+    unknown: &[bool],
+    options: &InpaintOptions,
+) -> Result<LinearBeltramiInpainting, InpaintError> {
+    Problem::new(mesh, f0, unknown, options)?.linear_beltrami(mesh, f0)
+}
+
+/// What [`linear_beltrami_inpainting`] makes: a map equal to `f0` on the known vertices,
+/// possibly folded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearBeltramiInpainting {
+    /// `V`; not a diffeomorphism when `flipped_faces > 0`.
+    pub map: Vec<C64>,
+    pub target_mu: Vec<C64>,
+    pub fixed: FixedPoints,
+    pub mu_residual_l2: f64,
+    /// Faces with `J ≤ 0`.
+    pub flipped_faces: usize,
+}
+
+impl LinearBeltramiInpainting {
+    /// The inpainting, if the solution folds nothing.
+    fn checked(self) -> Result<Inpainting, InpaintError> {
+        if self.flipped_faces > 0 {
+            return Err(InpaintError::LinearBeltramiFolds(self.flipped_faces));
+        }
+        Ok(Inpainting {
+            map: self.map,
+            target_mu: self.target_mu,
+            initialization: Initialization::LinearBeltrami,
+            fixed: self.fixed,
+            initial_mu_residual_l2: self.mu_residual_l2,
+            history: Vec::new(),
+            solver: Solver::Lbs,
+        })
+    }
+}
+
+/// The checked input of an inpainting and its target μ, which both solvers share.
+struct Problem {
+    known: Vec<bool>,
+    known_face: Vec<bool>,
+    target: Vec<C64>,
+    fixed: FixedPoints,
+}
+
+impl Problem {
+    fn new(
+        mesh: &TriMesh,
+        f0: &[C64],
+        unknown: &[bool],
+        options: &InpaintOptions,
+    ) -> Result<Self, InpaintError> {
+        let known: Vec<bool> = unknown.iter().map(|&u| !u).collect();
+        let known_face = check_input(mesh, f0, &known)?;
+        let mu0 = beltrami_coefficients(mesh, f0);
+        let target = fill_mu(mesh, &mu0, &known_face, options.mu_fill, &options.tv)?;
+        let fixed = match options.fixed {
+            Some(fixed) => check_fixed(fixed, &known)?,
+            None => default_fixed(mesh, &known),
+        };
+        Ok(Self {
+            known,
+            known_face,
+            target,
+            fixed,
+        })
+    }
+
+    fn linear_beltrami(
+        self,
+        mesh: &TriMesh,
+        f0: &[C64],
+    ) -> Result<LinearBeltramiInpainting, InpaintError> {
+        let map = linear_beltrami_map(mesh, f0, &self.known, &self.target)?;
+        Ok(LinearBeltramiInpainting {
+            mu_residual_l2: mu_residual_l2(mesh, &map, &self.target),
+            flipped_faces: count_flipped(mesh, &map),
+            map,
+            target_mu: self.target,
+            fixed: self.fixed,
+        })
+    }
+}
+
+/// The linear Beltrami solution with the target μ and `f0` on the known vertices (copied bit
+/// for bit): the [`Solver::Lbs`] map and the flow's preferred start.
+fn linear_beltrami_map(
+    mesh: &TriMesh,
+    f0: &[C64],
+    known: &[bool],
+    target: &[C64],
+) -> Result<Vec<C64>, DirichletError> {
+    LinearBeltramiSolver::new(mesh, target, known).map(|s| s.solve(f0))
+}
+
+/// Algorithm 1: flow steps from a diffeomorphic start, each followed by a restore of the known
+/// values, until the residual stalls.
+fn flow_inpainting(
+    mesh: &TriMesh,
+    f0: &[C64],
+    problem: Problem,
+    options: &InpaintOptions,
     mut progress: impl FnMut(&InpaintRecord),
 ) -> Result<Inpainting, InpaintError> {
-    let known: Vec<bool> = unknown.iter().map(|&u| !u).collect();
-    let known_face = check_input(mesh, f0, &known)?;
-    let mu0 = beltrami_coefficients(mesh, f0);
-    let target = fill_mu(mesh, &mu0, &known_face, options.mu_fill, &options.tv)?;
-    let fixed = match options.fixed {
-        Some(fixed) => check_fixed(fixed, &known)?,
-        None => default_fixed(mesh, &known),
-    };
+    let Problem {
+        known,
+        known_face,
+        target,
+        fixed,
+    } = problem;
     let restorer = Restorer::new(mesh, &known)?;
     let (mut f, initialization) = initial_map(mesh, f0, &known, &target, &restorer)?;
     let initial = mu_residual_l2(mesh, &f, &target);
@@ -172,13 +299,15 @@ pub fn inpaint(
         fixed,
         initial_mu_residual_l2: initial,
         history,
+        solver: Solver::Bhf,
     })
 }
 
 /// A flow step that keeps the known vertices where they are: the BHF direction minus the
 /// extension of its known-vertex values by the linear Beltrami solver of `μ(f)` (so it is 0
-/// there and the subtraction disturbs μ little), then the adaptive step along it. This is the paper's "step, then restore" with the restore folded
-/// into the direction before the step, so that restoring can never fold a face.
+/// there and the subtraction disturbs μ little), then the adaptive step along it. This is the
+/// paper's "step, then restore" with the restore folded into the direction before the step,
+/// so that restoring can never fold a face.
 fn projected_step(
     mesh: &TriMesh,
     f: &mut [C64],
@@ -196,7 +325,7 @@ fn projected_step(
         .map(|((m, t), &k)| if k { C64::new(0.0, 0.0) } else { t - m })
         .collect();
     let all = vec![true; mesh.num_vertices()];
-    let fdot = flow_direction(mesh, f, &nu, fixed, &all);
+    let fdot = flow_direction_with(mesh, f, &nu, fixed, &all, &options.cauchy);
     let correction = restorer.extend_along(mesh, f, &restorer.on_known(&fdot));
     let direction: Vec<C64> = fdot.iter().zip(&correction).map(|(a, b)| a - b).collect();
     let step = adaptive_step(mesh, f, &direction, target, mesh.face_areas(), options);
@@ -288,8 +417,7 @@ fn initial_map(
     target: &[C64],
     restorer: &Restorer,
 ) -> Result<(Vec<C64>, Initialization), InpaintError> {
-    let beltrami = LinearBeltramiSolver::new(mesh, target, known).map(|s| s.solve(f0));
-    if let Ok(map) = beltrami {
+    if let Ok(map) = linear_beltrami_map(mesh, f0, known, target) {
         if count_flipped(mesh, &map) == 0 {
             return Ok((map, Initialization::LinearBeltrami));
         }

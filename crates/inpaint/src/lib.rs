@@ -3,9 +3,10 @@
 //!
 //! Owns: the fill of μ over the unknown faces by vectorial total variation or harmonically
 //! ([`fill_mu`]), the restore of the known values by a harmonic extension of the correction at
-//! the largest fold-free fraction ([`Restorer`]), the inpainting loop ([`inpaint`]), and the
-//! baselines it is compared against: interpolating the coordinates directly
-//! ([`interpolate_coordinates`]).
+//! the largest fold-free fraction ([`Restorer`]), the inpainting loop ([`inpaint`]), and what
+//! it is compared against: one linear Beltrami solve toward the same μ
+//! ([`linear_beltrami_inpainting`], also `inpaint` with `solver = "lbs"`) and interpolating
+//! the coordinates directly ([`interpolate_coordinates`]).
 //!
 //! Depends on `bhf-mesh` and `bhf-flow`. The refinement and stitching stages build on it.
 
@@ -17,6 +18,9 @@ mod restore;
 
 pub use baselines::{interpolate_coordinates, CoordinateInterpolation};
 pub use error::InpaintError;
-pub use inpaint::{inpaint, Initialization, InpaintOptions, InpaintRecord, Inpainting};
+pub use inpaint::{
+    inpaint, linear_beltrami_inpainting, Initialization, InpaintOptions, InpaintRecord, Inpainting,
+    LinearBeltramiInpainting,
+};
 pub use mu_fill::{fill_mu, MuFill, TvOptions};
 pub use restore::Restorer;

@@ -1,6 +1,7 @@
 //! Algorithm 1 on analytic diffeomorphisms with holes of different shapes.
 
-use bhf_inpaint::{inpaint, InpaintOptions, Inpainting};
+use bhf_flow::Solver;
+use bhf_inpaint::{inpaint, linear_beltrami_inpainting, InpaintError, InpaintOptions, Inpainting};
 use bhf_mesh::{beltrami_coefficients, count_flipped, grid, AnalyticMap, TriMesh, C64};
 
 /// Vertices inside `hole(z)` are unknown.
@@ -130,7 +131,6 @@ fn unstructured_mesh_of_the_square() {
 
 #[test]
 fn bad_masks_and_folded_inputs_are_refused() {
-    use bhf_inpaint::InpaintError;
     let mesh = grid(8);
     let truth = AnalyticMap::Quadratic.apply(&mesh.source_points());
     let options = InpaintOptions::default();
@@ -160,4 +160,76 @@ fn bad_masks_and_folded_inputs_are_refused() {
         inpaint(&mesh, &truth, &hole, &fixed_in_hole, |_| {}).unwrap_err(),
         InpaintError::FixedPointUnknown(centre)
     );
+}
+
+/// `A(D(z))`: the distorted map followed by a fixed affine map, so it is the affine `A`
+/// (constant μ) where `D` is the identity, near the corner `(0.75, 0.75)`, and curved
+/// elsewhere.
+fn affine_after_distorted(z: C64) -> C64 {
+    let w = AnalyticMap::Distorted.eval(z);
+    w + C64::new(0.3, 0.1) * w.conj() + C64::new(0.05, -0.02)
+}
+
+#[test]
+fn lbs_with_the_true_mu_reproduces_a_pl_map_on_the_hole() {
+    let mesh = grid(32);
+    let truth: Vec<C64> = mesh
+        .source_points()
+        .into_iter()
+        .map(affine_after_distorted)
+        .collect();
+    assert_eq!(count_flipped(&mesh, &truth), 0);
+    // Every face near the hole carries the affine μ, so the fill of μ is the truth's own μ.
+    let unknown = mask(&mesh, |z| (z - C64::new(0.75, 0.75)).norm() < 0.2);
+    let options = InpaintOptions {
+        solver: Solver::Lbs,
+        ..Default::default()
+    };
+    let result = inpaint(&mesh, &truth, &unknown, &options, |_| {}).unwrap();
+    let mu_true = beltrami_coefficients(&mesh, &truth);
+    let mu_gap = max_distance(&result.target_mu, &mu_true);
+    assert!(
+        mu_gap < 1e-12,
+        "target μ differs from the true μ by {mu_gap:e}"
+    );
+    assert_eq!(result.solver, Solver::Lbs);
+    assert!(result.history.is_empty(), "no flow steps");
+    assert!(result.mu_residual_l2() < 1e-12);
+    let error = max_distance(&result.map, &truth);
+    assert!(error < 1e-9, "max error vs the PL truth {error:e}");
+    for v in (0..truth.len()).filter(|&v| !unknown[v]) {
+        assert_eq!(result.map[v], truth[v], "known vertex {v} changed");
+    }
+}
+
+#[test]
+fn a_folding_lbs_solution_is_refused() {
+    // The identity on the outer ring and a half turn on the inner square, both conformal: the
+    // target μ is 0, the linear Beltrami solution is the harmonic map between them, and a
+    // harmonic map cannot turn a ring by π without folding it.
+    let mesh = grid(16);
+    let z = mesh.source_points();
+    let sup = |w: C64| w.re.abs().max(w.im.abs());
+    let f0: Vec<C64> = z
+        .iter()
+        .map(|&w| if sup(w) < 0.5 { -w } else { w })
+        .collect();
+    let unknown = mask(&mesh, |w| sup(w) >= 0.3 && sup(w) <= 0.7);
+    let options = InpaintOptions {
+        solver: Solver::Lbs,
+        ..Default::default()
+    };
+    let raw = linear_beltrami_inpainting(&mesh, &f0, &unknown, &options).unwrap();
+    assert!(raw.flipped_faces > 0);
+    assert_eq!(raw.flipped_faces, count_flipped(&mesh, &raw.map));
+    let err = inpaint(&mesh, &f0, &unknown, &options, |_| {}).unwrap_err();
+    assert_eq!(err, InpaintError::LinearBeltramiFolds(raw.flipped_faces));
+    assert!(err.to_string().contains("use solver = \"bhf\""), "{err}");
+}
+
+fn max_distance(a: &[C64], b: &[C64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).norm())
+        .fold(0.0, f64::max)
 }

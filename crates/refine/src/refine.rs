@@ -1,8 +1,8 @@
 //! Algorithm 2 of the paper: refine a diffeomorphism known on a coarse grid.
 
 use crate::{bicubic_at, cell_mu};
-use bhf_flow::{flow_step, fold_threshold, mu_residual_l2, FixedPoints, StepOptions};
-use bhf_mesh::{count_flipped, TriMesh, C64};
+use bhf_flow::{flow_step, fold_threshold, mu_residual_l2, FixedPoints, Solver, StepOptions};
+use bhf_mesh::{count_flipped, DirichletError, LinearBeltramiSolver, TriMesh, C64};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use thiserror::Error;
@@ -14,6 +14,10 @@ pub enum RefineError {
     NotDivisible { fine: usize, coarse: usize },
     #[error("the coarse map folds {0} of its faces: it is not a diffeomorphism")]
     FoldedCoarse(usize),
+    #[error("the linear Beltrami solve toward the bicubic μ has no unique solution: {0}")]
+    LinearBeltrami(#[from] DirichletError),
+    #[error("the linear Beltrami solution folds {0} faces; use solver = \"bhf\"")]
+    LinearBeltramiFolds(usize),
     #[error("could not restore the coarse nodes without folding a face in {iterations} iterations (largest deviation left {deviation:e})")]
     RestoreFailed { iterations: usize, deviation: f64 },
 }
@@ -27,6 +31,9 @@ pub struct RefineOptions {
     /// than this fraction of itself.
     pub stall_tolerance: f64,
     pub step: StepOptions,
+    /// `Bhf`: the flow loop. `Lbs`: one linear Beltrami solve toward the same bicubic μ with
+    /// `f0` at the coarse nodes, no flow steps (the loop options are then unused).
+    pub solver: Solver,
 }
 
 impl Default for RefineOptions {
@@ -35,6 +42,7 @@ impl Default for RefineOptions {
             max_iterations: 50,
             stall_tolerance: 1e-2,
             step: StepOptions::default(),
+            solver: Solver::Bhf,
         }
     }
 }
@@ -60,7 +68,10 @@ pub struct Refinement {
     /// The target μ on the fine faces: the bicubic interpolation of the coarse cells' μ.
     pub target_mu: Vec<C64>,
     pub initial_mu_residual_l2: f64,
+    /// Empty for [`Solver::Lbs`]: its one solve gives the map, `initial_mu_residual_l2` its
+    /// residual.
     pub history: Vec<RefineRecord>,
+    pub solver: Solver,
 }
 
 impl Refinement {
@@ -79,41 +90,152 @@ impl Refinement {
 /// Refines `f0`, known on the coarse grid-layout mesh `coarse` (`L × L` cells), onto `fine`
 /// (`H × H` cells, `H` a multiple of `L`, the same grid layout, planar or lifted to a surface).
 ///
-/// The fine map starts as the fine mesh's `x + iy`, flows toward the bicubic μ of the coarse
-/// cells, and after each step every fine vertex is sent by its coarse cell's bilinear
-/// coordinates in the current quad to the same coordinates in `f0`'s quad (so `f = f0` at the
-/// coarse nodes), as far as no face folds.
+/// The target μ of the fine faces is the bicubic interpolation of the coarse cells' μ. With
+/// [`Solver::Bhf`] the fine map starts as the fine mesh's `x + iy`, flows toward it, and after
+/// each step every fine vertex is sent by its coarse cell's bilinear coordinates in the
+/// current quad to the same coordinates in `f0`'s quad (so `f = f0` at the coarse nodes), as
+/// far as no face folds. With [`Solver::Lbs`] the map is the one linear Beltrami solve of
+/// [`linear_beltrami_refinement`], refused if it folds.
 pub fn refine(
     coarse: &TriMesh,
     f0: &[C64],
     fine: &TriMesh,
     options: &RefineOptions,
+    progress: impl FnMut(&RefineRecord),
+) -> Result<Refinement, RefineError> {
+    let grids = Grids::new(coarse, f0, fine)?;
+    match options.solver {
+        Solver::Bhf => flow_refinement(coarse, f0, fine, grids, options, progress),
+        Solver::Lbs => grids.linear_beltrami(f0, fine)?.checked(),
+    }
+}
+
+/// The linear Beltrami solution of the refinement problem: the bicubic target μ of
+/// [`refine`], Dirichlet values `f0` at the coarse nodes only, one sparse solve. The fine
+/// boundary vertices between coarse nodes get the natural (zero conormal flux) condition:
+/// the coarse data says nothing about them, and pinning them to, say, the bilinear boundary
+/// would impose a shape the target μ does not ask for. The price: values at isolated points
+/// hold a 2D elliptic solution only weakly, so the free boundary scallops between the nodes and
+/// the map may fold there, the more so the larger `H / L`. The comparison experiments report a
+/// folded result like the interpolation baselines, while [`refine`] with [`Solver::Lbs`]
+/// refuses it.
+pub fn linear_beltrami_refinement(
+    coarse: &TriMesh,
+    f0: &[C64],
+    fine: &TriMesh,
+) -> Result<LinearBeltramiRefinement, RefineError> {
+    Grids::new(coarse, f0, fine)?.linear_beltrami(f0, fine)
+}
+
+/// What [`linear_beltrami_refinement`] makes: a fine map equal to `f0` at the coarse nodes
+/// (bit for bit), possibly folded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearBeltramiRefinement {
+    /// `(H+1)²`; not a diffeomorphism when `flipped_faces > 0`.
+    pub map: Vec<C64>,
+    pub target_mu: Vec<C64>,
+    pub mu_residual_l2: f64,
+    /// Faces with `J ≤ 0`.
+    pub flipped_faces: usize,
+}
+
+impl LinearBeltramiRefinement {
+    /// The refinement, if the solution folds nothing.
+    fn checked(self) -> Result<Refinement, RefineError> {
+        if self.flipped_faces > 0 {
+            return Err(RefineError::LinearBeltramiFolds(self.flipped_faces));
+        }
+        Ok(Refinement {
+            map: self.map,
+            target_mu: self.target_mu,
+            initial_mu_residual_l2: self.mu_residual_l2,
+            history: Vec::new(),
+            solver: Solver::Lbs,
+        })
+    }
+}
+
+/// The checked sizes of a refinement and its target μ on the fine faces, which both solvers
+/// share.
+struct Grids {
+    /// Coarse cells per side.
+    l: usize,
+    /// Fine cells per coarse cell.
+    k: usize,
+    target: Vec<C64>,
+}
+
+impl Grids {
+    fn new(coarse: &TriMesh, f0: &[C64], fine: &TriMesh) -> Result<Self, RefineError> {
+        let (l, h) = (cells_per_side(coarse), cells_per_side(fine));
+        if h % l != 0 {
+            return Err(RefineError::NotDivisible { fine: h, coarse: l });
+        }
+        let flipped = count_flipped(coarse, f0);
+        if flipped > 0 {
+            return Err(RefineError::FoldedCoarse(flipped));
+        }
+        let centroids: Vec<C64> = (0..fine.num_faces())
+            .map(|t| {
+                fine.faces()[t]
+                    .iter()
+                    .map(|&v| C64::new(fine.positions()[v][0], fine.positions()[v][1]))
+                    .sum::<C64>()
+                    / 3.0
+            })
+            .collect();
+        let target = bicubic_at(&cell_mu(coarse, f0), l, &centroids);
+        Ok(Self {
+            l,
+            k: h / l,
+            target,
+        })
+    }
+
+    /// The fine vertex of coarse node `(i, j)`.
+    fn node(&self, i: usize, j: usize) -> usize {
+        (j * self.k) * (self.l * self.k + 1) + i * self.k
+    }
+
+    fn linear_beltrami(
+        self,
+        f0: &[C64],
+        fine: &TriMesh,
+    ) -> Result<LinearBeltramiRefinement, RefineError> {
+        let mut at_node = vec![false; fine.num_vertices()];
+        let mut values = vec![C64::new(0.0, 0.0); fine.num_vertices()];
+        for j in 0..=self.l {
+            for i in 0..=self.l {
+                at_node[self.node(i, j)] = true;
+                values[self.node(i, j)] = f0[j * (self.l + 1) + i];
+            }
+        }
+        let map = LinearBeltramiSolver::new(fine, &self.target, &at_node)?.solve(&values);
+        Ok(LinearBeltramiRefinement {
+            mu_residual_l2: mu_residual_l2(fine, &map, &self.target),
+            flipped_faces: count_flipped(fine, &map),
+            map,
+            target_mu: self.target,
+        })
+    }
+}
+
+/// Algorithm 2: flow steps from the identity, each followed by the bilinear restore of the
+/// coarse nodes, until the residual stalls.
+fn flow_refinement(
+    coarse: &TriMesh,
+    f0: &[C64],
+    fine: &TriMesh,
+    grids: Grids,
+    options: &RefineOptions,
     mut progress: impl FnMut(&RefineRecord),
 ) -> Result<Refinement, RefineError> {
-    let (l, h) = (cells_per_side(coarse), cells_per_side(fine));
-    if h % l != 0 {
-        return Err(RefineError::NotDivisible { fine: h, coarse: l });
-    }
-    let flipped = count_flipped(coarse, f0);
-    if flipped > 0 {
-        return Err(RefineError::FoldedCoarse(flipped));
-    }
-    let k = h / l;
-    let centroids: Vec<C64> = (0..fine.num_faces())
-        .map(|t| {
-            fine.faces()[t]
-                .iter()
-                .map(|&v| C64::new(fine.positions()[v][0], fine.positions()[v][1]))
-                .sum::<C64>()
-                / 3.0
-        })
-        .collect();
-    let target = bicubic_at(&cell_mu(coarse, f0), l, &centroids);
-    let node = |i: usize, j: usize| (j * k) * (h + 1) + i * k;
+    let (l, k) = (grids.l, grids.k);
+    let node = |i: usize, j: usize| grids.node(i, j);
     let fixed = fixed_nodes(coarse, l, &node);
     let moving = vec![true; fine.num_vertices()];
     let mut f = fine.source_points();
-    let initial = mu_residual_l2(fine, &f, &target);
+    let initial = mu_residual_l2(fine, &f, &grids.target);
     let mut history: Vec<RefineRecord> = Vec::new();
     let clock = Instant::now();
     restore_coarse_nodes(fine, &mut f, f0, l, k);
@@ -121,14 +243,14 @@ pub fn refine(
         let step = flow_step(
             fine,
             &mut f,
-            &target,
+            &grids.target,
             fine.face_areas(),
             fixed,
             &moving,
             options.step,
         );
         let restore_fraction = restore_coarse_nodes(fine, &mut f, f0, l, k);
-        let next = mu_residual_l2(fine, &f, &target);
+        let next = mu_residual_l2(fine, &f, &grids.target);
         let coarse_max_deviation = (0..=l)
             .flat_map(|j| (0..=l).map(move |i| (i, j)))
             .map(|(i, j)| (f[node(i, j)] - f0[j * (l + 1) + i]).norm())
@@ -158,9 +280,10 @@ pub fn refine(
     }
     Ok(Refinement {
         map: f,
-        target_mu: target,
+        target_mu: grids.target,
         initial_mu_residual_l2: initial,
         history,
+        solver: Solver::Bhf,
     })
 }
 

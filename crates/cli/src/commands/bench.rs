@@ -36,6 +36,10 @@ pub struct BenchArgs {
     /// Separation (convergence rate) of the fast evaluation's far interactions.
     #[arg(long, default_value_t = FastOptions::default().separation)]
     pub separation: f64,
+    /// Each direction row is the best of as many runs as fit in this many seconds (at least
+    /// one run).
+    #[arg(long, default_value_t = 1.0)]
+    pub min_seconds: f64,
     /// Print one JSON object per row instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -144,14 +148,31 @@ fn direction_rows(args: &BenchArgs, size: usize, threads: usize, table: &mut Tab
         tolerance,
     };
     let all = vec![true; mesh.num_vertices()];
-    let (fast_seconds, fast) = time_direction(&mesh, &all, threads, options(args, Method::Fast))?;
+    let (fast_seconds, fast) = time_direction(
+        &mesh,
+        &all,
+        threads,
+        options(args, Method::Fast),
+        args.min_seconds,
+    )?;
     let sample = if size <= args.dense_max {
         all
     } else {
         sample_mask(mesh.num_vertices(), args.sample)
     };
-    let (dense_seconds, dense) =
-        time_direction(&mesh, &sample, threads, options(args, Method::Dense))?;
+    // The sampled dense run only measures the fast one's error: it is not timed twice.
+    let dense_min_seconds = if size <= args.dense_max {
+        args.min_seconds
+    } else {
+        0.0
+    };
+    let (dense_seconds, dense) = time_direction(
+        &mesh,
+        &sample,
+        threads,
+        options(args, Method::Dense),
+        dense_min_seconds,
+    )?;
     let compared = sample.iter().filter(|&&m| m).count();
     let diff = max_rel_diff(&fast, &dense, &sample);
     if size <= args.dense_max {
@@ -234,12 +255,13 @@ fn sample_mask(n: usize, count: usize) -> Vec<bool> {
 }
 
 /// Seconds of one direction of the quadratic map toward a smooth ν on `threads` threads (best
-/// of as many runs as fit in ~1 s, at least one), and the direction itself.
+/// of as many runs as fit in `min_seconds`, at least one), and the direction itself.
 fn time_direction(
     mesh: &TriMesh,
     moving: &[bool],
     threads: usize,
     cauchy: CauchyOptions,
+    min_seconds: f64,
 ) -> Result<(f64, Vec<C64>)> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -253,7 +275,7 @@ fn time_direction(
         .collect();
     let fixed = FixedPoints::at_zero_and_one(mesh);
     let (mut best, mut spent, mut values) = (f64::INFINITY, 0.0, Vec::new());
-    while spent < 1.0 || values.is_empty() {
+    while spent < min_seconds || values.is_empty() {
         let clock = Instant::now();
         values = pool.install(|| flow_direction_with(mesh, &f, &nu, fixed, moving, &cauchy));
         let seconds = clock.elapsed().as_secs_f64();

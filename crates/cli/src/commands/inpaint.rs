@@ -3,6 +3,7 @@
 use crate::map_file::{complex_array, map_output, read_domain, read_map, read_mask, Domain};
 use crate::{progress, shown, summary};
 use anyhow::{Context, Result};
+use bhf_flow::Solver;
 use bhf_inpaint::{inpaint, InpaintOptions, InpaintRecord, Inpainting, MuFill};
 use bhf_io::DataArray;
 use bhf_mesh::{map_quality, C64};
@@ -27,6 +28,10 @@ pub struct InpaintArgs {
     pub mu_fill: MuFill,
     #[arg(long, default_value_t = InpaintOptions::default().max_iterations)]
     pub max_iterations: usize,
+    /// How the map is rebuilt from μ: bhf (the flow; never folds) | lbs (one linear Beltrami
+    /// solve; refused if it folds).
+    #[arg(long, default_value_t = Solver::Bhf)]
+    pub solver: Solver,
     /// Also write the JSON summary here.
     #[arg(long)]
     pub summary: Option<PathBuf>,
@@ -36,6 +41,7 @@ pub struct InpaintArgs {
 #[derive(Debug, Serialize)]
 pub struct InpaintSummary {
     pub command: &'static str,
+    pub solver: Solver,
     pub input: String,
     pub output: String,
     pub vertices: usize,
@@ -58,6 +64,7 @@ pub fn run(args: &InpaintArgs) -> Result<()> {
     let options = InpaintOptions {
         mu_fill: args.mu_fill,
         max_iterations: args.max_iterations,
+        solver: args.solver,
         ..Default::default()
     };
     let summary = inpaint_file(&args.input, &args.output, &args.unknown_field, &options)?;
@@ -144,6 +151,7 @@ fn summarize(
         .fold(0.0, f64::max);
     InpaintSummary {
         command: "inpaint",
+        solver: result.solver,
         input: shown(input),
         output: shown(output),
         vertices: mesh.num_vertices(),

@@ -3,6 +3,7 @@
 use crate::map_file::{complex_array, map_output, read_domain, read_map, Domain};
 use crate::{progress, shown, summary};
 use anyhow::{bail, Context, Result};
+use bhf_flow::Solver;
 use bhf_mesh::{grid, map_quality, TriMesh, C64};
 use bhf_refine::{refine, RefineOptions, RefineRecord, Refinement};
 use clap::Args;
@@ -27,6 +28,10 @@ pub struct RefineArgs {
     pub output: PathBuf,
     #[arg(long, default_value_t = RefineOptions::default().max_iterations)]
     pub max_iterations: usize,
+    /// How the map is rebuilt from μ: bhf (the flow; never folds) | lbs (one linear Beltrami
+    /// solve; refused if it folds).
+    #[arg(long, default_value_t = Solver::Bhf)]
+    pub solver: Solver,
     /// Also write the JSON summary here.
     #[arg(long)]
     pub summary: Option<PathBuf>,
@@ -36,6 +41,7 @@ pub struct RefineArgs {
 #[derive(Debug, Serialize)]
 pub struct RefineSummary {
     pub command: &'static str,
+    pub solver: Solver,
     pub input: String,
     pub output: String,
     pub coarse_cells: usize,
@@ -56,6 +62,7 @@ pub struct RefineSummary {
 pub fn run(args: &RefineArgs) -> Result<()> {
     let options = RefineOptions {
         max_iterations: args.max_iterations,
+        solver: args.solver,
         ..Default::default()
     };
     let s = refine_file(&args.input, args.factor, args.fine, &args.output, &options)?;
@@ -93,6 +100,7 @@ pub fn refine_file(
     let quality = map_quality(&fine_mesh, &result.map);
     Ok(RefineSummary {
         command: "refine",
+        solver: result.solver,
         input: shown(input),
         output: shown(output),
         coarse_cells: l,

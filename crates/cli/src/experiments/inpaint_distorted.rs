@@ -1,22 +1,26 @@
-//! §5.1: inpainting a highly distorted diffeomorphism on its most distorted area, against
-//! interpolating its coordinates directly.
+//! §5.1: inpainting a highly distorted diffeomorphism on its most distorted area, against one
+//! linear Beltrami solve toward the same μ and interpolating its coordinates directly.
 
 use crate::commands::inpaint::{run_inpaint, write_inpainting};
 use crate::config::InpaintExperimentJob;
 use crate::map_file::{complex_array, map_output, Domain};
 use crate::{shown, summary};
 use anyhow::{ensure, Result};
-use bhf_inpaint::{interpolate_coordinates, CoordinateInterpolation};
+use bhf_flow::{mu_residual_l2, Solver};
+use bhf_inpaint::{interpolate_coordinates, linear_beltrami_inpainting, CoordinateInterpolation};
 use bhf_io::{DataArray, MeshData};
 use bhf_mesh::{beltrami_coefficients, grid, map_quality, AnalyticMap, TriMesh, C64};
 use bhf_render::{draw_checker_map, hstack, titled, Image, View2, BLACK, WHITE};
 use serde::Serialize;
 use std::fmt::Write as _;
+use std::path::Path;
 use std::time::Instant;
 
 #[derive(Debug, Serialize)]
 struct Row {
     method: &'static str,
+    /// `‖μ(f) − μ‖₂` against the target μ of the inpainting (`μ(f0)` known, filled in the hole).
+    mu_residual_l2: f64,
     flipped_faces: usize,
     max_abs_mu: f64,
     max_error_in_hole: f64,
@@ -50,6 +54,10 @@ pub fn run(job: &InpaintExperimentJob) -> Result<()> {
         job.hole_half_width > 0.0 && job.hole_half_width < 0.5,
         "hole_half_width must be in (0, 0.5)"
     );
+    ensure!(
+        job.options.solver == Solver::Bhf,
+        "options.solver: the experiment runs both solvers (rows bhf and lbs); leave the key out"
+    );
     let mesh = grid(job.n);
     let truth = AnalyticMap::Distorted.apply(&mesh.source_points());
     let centre = most_distorted_point(&mesh, &truth);
@@ -74,6 +82,15 @@ pub fn run(job: &InpaintExperimentJob) -> Result<()> {
     write_inpainting(&dir.join("bhf.vtp"), &domain, &result, &unknown)?;
     let mesh = &domain.mesh;
     let mut maps = vec![("BHF inpainting", "bhf", result.map.clone(), bhf_seconds)];
+    let mut outputs = vec!["input.vtp".to_string(), "bhf.vtp".to_string()];
+    let clock = Instant::now();
+    let lbs = linear_beltrami_inpainting(mesh, &truth, &unknown, &job.options)?;
+    let lbs_seconds = clock.elapsed().as_secs_f64();
+    // Reported and drawn like the baselines, but a folded map never becomes a map file.
+    if lbs.flipped_faces == 0 {
+        outputs.push(write_map(dir, "lbs", mesh, &lbs.map, &unknown)?);
+    }
+    maps.push(("linear Beltrami solver", "lbs", lbs.map, lbs_seconds));
     for (label, name, method) in [
         (
             "linear interpolation",
@@ -89,29 +106,18 @@ pub fn run(job: &InpaintExperimentJob) -> Result<()> {
         let clock = Instant::now();
         let map = interpolate_coordinates(job.n, &truth, &unknown, method);
         let seconds = clock.elapsed().as_secs_f64();
-        let mut out = map_output(mesh, &map, Vec::new());
-        out.point_data.push(mask_array(&unknown));
-        bhf_io::write_mesh(&dir.join(format!("{name}.vtp")), &out)?;
+        outputs.push(write_map(dir, name, mesh, &map, &unknown)?);
         maps.push((label, name, map, seconds));
     }
     let rows: Vec<Row> = maps
         .iter()
-        .map(|(_, name, map, s)| row(name, mesh, map, &truth, &unknown, *s))
+        .map(|(_, name, map, s)| row(name, mesh, map, &truth, &unknown, &result.target_mu, *s))
         .collect();
     let figure = figure(mesh, &truth, &maps, &unknown, job.panel_pixels);
     bhf_io::write_atomic(&dir.join("comparison.png"), &figure.to_png())?;
     bhf_io::write_atomic(&dir.join("comparison.md"), table(&rows).as_bytes())?;
-    let outputs = [
-        "input.vtp",
-        "bhf.vtp",
-        "linear.vtp",
-        "cubic.vtp",
-        "comparison.png",
-        "comparison.md",
-    ]
-    .iter()
-    .map(|f| shown(&dir.join(f)))
-    .collect();
+    outputs.extend(["comparison.png".into(), "comparison.md".into()]);
+    let outputs = outputs.iter().map(|f| shown(&dir.join(f))).collect();
     let s = Summary {
         experiment: "inpaint_distorted (paper §5.1)",
         vertices: mesh.num_vertices(),
@@ -127,6 +133,21 @@ pub fn run(job: &InpaintExperimentJob) -> Result<()> {
     };
     eprint!("{}", table(&s.rows));
     summary::emit(&s, Some(&dir.join("summary.json")))
+}
+
+/// Writes `NAME.vtp` (the map and the mask) into `dir`; its file name.
+fn write_map(
+    dir: &Path,
+    name: &str,
+    mesh: &TriMesh,
+    map: &[C64],
+    unknown: &[bool],
+) -> Result<String> {
+    let file = format!("{name}.vtp");
+    let mut out = map_output(mesh, map, Vec::new());
+    out.point_data.push(mask_array(unknown));
+    bhf_io::write_mesh(&dir.join(&file), &out)?;
+    Ok(file)
 }
 
 fn plain(mesh: &TriMesh) -> MeshData {
@@ -160,6 +181,7 @@ fn row(
     map: &[C64],
     truth: &[C64],
     unknown: &[bool],
+    target_mu: &[C64],
     seconds: f64,
 ) -> Row {
     let quality = map_quality(mesh, map);
@@ -173,6 +195,7 @@ fn row(
         .fold(0.0, f64::max);
     Row {
         method: name,
+        mu_residual_l2: mu_residual_l2(mesh, map, target_mu),
         flipped_faces: quality.flipped_faces,
         max_abs_mu: quality.max_abs_mu,
         max_error_in_hole: errors.iter().copied().fold(0.0, f64::max),
@@ -183,12 +206,13 @@ fn row(
 }
 
 fn table(rows: &[Row]) -> String {
-    let mut t = String::from("| method | flipped faces | max abs mu | max error in hole | RMS error in hole | known max deviation | seconds |\n|---|---|---|---|---|---|---|\n");
+    let mut t = String::from("| method | mu residual | flipped faces | max abs mu | max error in hole | RMS error in hole | known max deviation | seconds |\n|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         let _ = writeln!(
             t,
-            "| {} | {} | {:.3} | {:.3e} | {:.3e} | {:.1e} | {:.3} |",
+            "| {} | {:.3e} | {} | {:.3} | {:.3e} | {:.3e} | {:.1e} | {:.3} |",
             r.method,
+            r.mu_residual_l2,
             r.flipped_faces,
             r.max_abs_mu,
             r.max_error_in_hole,

@@ -1,14 +1,16 @@
 //! §5.3: refinement of a distorted diffeomorphism known on a coarse grid (planar), and of a
-//! convoluted texture map on a curved surface, against interpolating the coordinates.
+//! convoluted texture map on a curved surface, against one linear Beltrami solve toward the
+//! same μ and interpolating the coordinates.
 
 use crate::commands::refine::run_refine;
 use crate::config::{RefineCase, RefineExperimentJob};
 use crate::map_file::{complex_array, map_output, Domain};
 use crate::{shown, summary};
 use anyhow::{ensure, Result};
+use bhf_flow::{mu_residual_l2, Solver};
 use bhf_io::MeshData;
 use bhf_mesh::{beltrami_coefficients, dual_edges, grid, map_quality, AnalyticMap, TriMesh, C64};
-use bhf_refine::{interpolate_grid_map, GridInterpolation};
+use bhf_refine::{interpolate_grid_map, linear_beltrami_refinement, GridInterpolation};
 use bhf_render::{
     draw_checker_map, hstack, render_textured_surface, titled, vstack, Camera, Image,
     RasterTexture, View2, BLACK, WHITE,
@@ -20,6 +22,8 @@ use std::time::Instant;
 #[derive(Debug, Serialize)]
 struct Row {
     method: &'static str,
+    /// `‖μ(f) − μ‖₂` against the target μ (the bicubic interpolation of the coarse cells' μ).
+    mu_residual_l2: f64,
     max_error: f64,
     rms_error: f64,
     flipped_faces: usize,
@@ -76,6 +80,10 @@ pub fn run(job: &RefineExperimentJob) -> Result<()> {
         job.coarse >= 4 && job.factor >= 1 && job.coarse * job.factor <= 1024,
         "coarse ≥ 4, factor ≥ 1, coarse·factor ≤ 1024"
     );
+    ensure!(
+        job.options.solver == Solver::Bhf,
+        "options.solver: the experiment runs both solvers (rows bhf and lbs); leave the key out"
+    );
     let (l, k) = (job.coarse, job.factor);
     let (coarse, fine) = (mesh(l, job.case), mesh(l * k, job.case));
     let map = AnalyticMap::Distorted;
@@ -99,6 +107,15 @@ pub fn run(job: &RefineExperimentJob) -> Result<()> {
         result.map.clone(),
         clock.elapsed().as_secs_f64(),
     )];
+    let clock = Instant::now();
+    let lbs = linear_beltrami_refinement(&domain.mesh, &f0, &fine)?;
+    let lbs_folds = lbs.flipped_faces > 0;
+    maps.push((
+        "linear Beltrami solver",
+        "lbs",
+        lbs.map,
+        clock.elapsed().as_secs_f64(),
+    ));
     for (label, name, method) in [
         ("bilinear", "bilinear", GridInterpolation::Bilinear),
         ("bicubic", "bicubic", GridInterpolation::Bicubic),
@@ -109,6 +126,10 @@ pub fn run(job: &RefineExperimentJob) -> Result<()> {
     }
     let mut outputs = vec!["coarse.vtp".to_string(), "truth.vtp".to_string()];
     for (_, name, m, _) in &maps {
+        // Reported and drawn like the baselines, but a folded map never becomes a map file.
+        if *name == "lbs" && lbs_folds {
+            continue;
+        }
         let mut file = map_file(&fine, m, job.case);
         if *name == "bhf" {
             file.cell_data
@@ -119,7 +140,7 @@ pub fn run(job: &RefineExperimentJob) -> Result<()> {
     }
     let rows: Vec<Row> = maps
         .iter()
-        .map(|(_, name, m, s)| row(name, &fine, m, &truth, *s))
+        .map(|(_, name, m, s)| row(name, &fine, m, &truth, &result.target_mu, *s))
         .collect();
     let figure = match job.case {
         RefineCase::Plane => {
@@ -180,10 +201,18 @@ fn roughness(mesh: &TriMesh, f: &[C64]) -> f64 {
         / edges.len() as f64
 }
 
-fn row(method: &'static str, mesh: &TriMesh, f: &[C64], truth: &[C64], seconds: f64) -> Row {
+fn row(
+    method: &'static str,
+    mesh: &TriMesh,
+    f: &[C64],
+    truth: &[C64],
+    target_mu: &[C64],
+    seconds: f64,
+) -> Row {
     let errors: Vec<f64> = f.iter().zip(truth).map(|(a, b)| (a - b).norm()).collect();
     Row {
         method,
+        mu_residual_l2: mu_residual_l2(mesh, f, target_mu),
         max_error: errors.iter().copied().fold(0.0, f64::max),
         rms_error: (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt(),
         flipped_faces: map_quality(mesh, f).flipped_faces,
@@ -193,12 +222,18 @@ fn row(method: &'static str, mesh: &TriMesh, f: &[C64], truth: &[C64], seconds: 
 }
 
 fn table(rows: &[Row]) -> String {
-    let mut t = String::from("| method | max error | RMS error | flipped faces | mu roughness | seconds |\n|---|---|---|---|---|---|\n");
+    let mut t = String::from("| method | mu residual | max error | RMS error | flipped faces | mu roughness | seconds |\n|---|---|---|---|---|---|---|\n");
     for r in rows {
         let _ = writeln!(
             t,
-            "| {} | {:.3e} | {:.3e} | {} | {:.3e} | {:.3} |",
-            r.method, r.max_error, r.rms_error, r.flipped_faces, r.mu_roughness, r.seconds
+            "| {} | {:.3e} | {:.3e} | {:.3e} | {} | {:.3e} | {:.3} |",
+            r.method,
+            r.mu_residual_l2,
+            r.max_error,
+            r.rms_error,
+            r.flipped_faces,
+            r.mu_roughness,
+            r.seconds
         );
     }
     t
