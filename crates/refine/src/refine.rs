@@ -14,6 +14,8 @@ pub enum RefineError {
     NotDivisible { fine: usize, coarse: usize },
     #[error("the coarse map folds {0} of its faces: it is not a diffeomorphism")]
     FoldedCoarse(usize),
+    #[error("the coarse grid has {0} cells per side; the bicubic μ needs at least 3")]
+    TooCoarse(usize),
     #[error("the linear Beltrami solve toward the bicubic μ has no unique solution: {0}")]
     LinearBeltrami(#[from] DirichletError),
     #[error("the linear Beltrami solution folds {0} faces; use solver = \"bhf\"")]
@@ -168,6 +170,9 @@ struct Grids {
 impl Grids {
     fn new(coarse: &TriMesh, f0: &[C64], fine: &TriMesh) -> Result<Self, RefineError> {
         let (l, h) = (cells_per_side(coarse), cells_per_side(fine));
+        if l < 3 {
+            return Err(RefineError::TooCoarse(l));
+        }
         if h % l != 0 {
             return Err(RefineError::NotDivisible { fine: h, coarse: l });
         }

@@ -91,6 +91,24 @@ fn a_factor_that_does_not_divide_is_an_error() {
     );
 }
 
+#[test]
+fn a_grid_too_coarse_for_the_bicubic_is_an_error() {
+    for solver in [Solver::Bhf, Solver::Lbs] {
+        let options = RefineOptions {
+            solver,
+            ..Default::default()
+        };
+        let err = refine(
+            &grid(2),
+            &grid(2).source_points(),
+            &grid(8),
+            &options,
+            |_| {},
+        );
+        assert_eq!(err.unwrap_err(), RefineError::TooCoarse(2));
+    }
+}
+
 fn lbs_options() -> RefineOptions {
     RefineOptions {
         solver: Solver::Lbs,
