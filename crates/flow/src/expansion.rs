@@ -16,13 +16,18 @@ use bhf_mesh::C64;
 #[derive(Debug, Clone)]
 pub(crate) struct Operators {
     order: usize,
-    /// `C(k + l, k)` at `k · p + l`.
+    /// `C(k + l, k)` in column blocks of [`BLOCK`]: at `((l / BLOCK) · p + k) · BLOCK + l %
+    /// BLOCK`, zero past `l = p − 1`.
     m2l: Vec<f64>,
     /// `C(n, k)` at `n · p + k` (zero for `k > n`).
     binomial: Vec<f64>,
     /// `1 / ((k + 1)(k + 2))`: the triangle moment's factor.
     moment_factor: Vec<f64>,
 }
+
+/// Local coefficients computed together in the multipole-to-local product: their running
+/// sums stay in registers while the moments stream past.
+const BLOCK: usize = 8;
 
 /// A complex vector of `p` coefficients, split into real and imaginary parts.
 pub(crate) struct Coefficients<'a> {
@@ -49,7 +54,17 @@ impl Operators {
         };
         Self {
             order,
-            m2l: grid(&|k, l| choose(k + l, k)),
+            m2l: (0..order.div_ceil(BLOCK) * order * BLOCK)
+                .map(|i| {
+                    let (block, k, j) = (i / (order * BLOCK), i / BLOCK % order, i % BLOCK);
+                    let l = block * BLOCK + j;
+                    if l < order {
+                        choose(k + l, k)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect(),
             binomial: grid(&|n, k| choose(n, k)),
             moment_factor: (0..order)
                 .map(|k| 1.0 / ((k + 1) * (k + 2)) as f64)
@@ -130,14 +145,19 @@ impl Operators {
         work.scale_into(from, C64::new(source_scale, 0.0) / d);
         work.clear_sum(self.order);
         let p = self.order;
-        let (y_re, y_im) = (&mut work.y_re[..p], &mut work.y_im[..p]);
-        for k in 0..p {
-            let (xr, xi) = (work.x_re[k], work.x_im[k]);
-            let row = &self.m2l[k * p..(k + 1) * p];
-            for l in 0..p {
-                y_re[l] += row[l] * xr;
-                y_im[l] += row[l] * xi;
+        let (x_re, x_im) = (&work.x_re[..p], &work.x_im[..p]);
+        for (block, columns) in self.m2l.chunks_exact(p * BLOCK).enumerate() {
+            let (mut sum_re, mut sum_im) = ([0.0; BLOCK], [0.0; BLOCK]);
+            for ((row, &xr), &xi) in columns.chunks_exact(BLOCK).zip(x_re).zip(x_im) {
+                for j in 0..BLOCK {
+                    sum_re[j] += row[j] * xr;
+                    sum_im[j] += row[j] * xi;
+                }
             }
+            let start = block * BLOCK;
+            let width = BLOCK.min(p - start);
+            work.y_re[start..start + width].copy_from_slice(&sum_re[..width]);
+            work.y_im[start..start + width].copy_from_slice(&sum_im[..width]);
         }
         work.add_scaled_sum(-1.0 / d, -target_scale / d, out);
     }

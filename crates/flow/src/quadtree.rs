@@ -185,12 +185,14 @@ impl QuadTree {
             cell.source_radius = sources[range(&cell.sources)]
                 .iter()
                 .flat_map(|&s| triangles[s as usize])
-                .map(|v| (v - c).norm())
-                .fold(0.0, f64::max);
+                .map(|v| (v - c).norm_sqr())
+                .fold(0.0, f64::max)
+                .sqrt();
             cell.target_radius = target_ids[range(&cell.targets)]
                 .iter()
-                .map(|&t| (targets[t as usize] - c).norm())
-                .fold(0.0, f64::max);
+                .map(|&t| (targets[t as usize] - c).norm_sqr())
+                .fold(0.0, f64::max)
+                .sqrt();
         });
     }
 
