@@ -73,3 +73,24 @@ pub(crate) fn sums_at(
         .map_init(CauchyScratch::default, |scratch, &c| dense.eval(c, scratch))
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bhf_mesh::grid;
+
+    #[test]
+    fn auto_is_dense_on_small_problems_and_fast_on_large_ones() {
+        let pick = |n: usize| {
+            let mesh = grid(n);
+            let q = vec![C64::new(0.1, 0.0); mesh.num_faces()];
+            let q: Vec<C64> = q.iter().enumerate().map(|(t, v)| v * t as f64).collect();
+            let sum = CauchySum::new(&mesh, &mesh.source_points(), &q);
+            CauchyOptions::default().uses_fast(mesh.num_vertices(), &sum)
+        };
+        assert!(!pick(8));
+        assert!(pick(32));
+        assert!(!CauchyOptions::dense().uses_fast(1 << 20, &CauchySum::empty()));
+        assert!(CauchyOptions::fast().uses_fast(1, &CauchySum::empty()));
+    }
+}

@@ -194,3 +194,25 @@ fn the_same_bytes_on_one_thread_and_on_four() {
     };
     assert_eq!(run(1), run(4));
 }
+
+#[test]
+fn fast_direction_matches_the_dense_direction() {
+    use bhf_flow::{flow_direction_with, CauchyOptions, FixedPoints};
+    let mut rng = Lcg(31);
+    let mesh = random_mesh(40, 0.5, &mut rng);
+    let f: Vec<C64> = mesh
+        .source_points()
+        .iter()
+        .map(|&z| z + 0.1 * z * z * z.conj())
+        .collect();
+    let nu: Vec<C64> = (0..mesh.num_faces()).map(|_| 0.2 * rng.complex()).collect();
+    let fixed = FixedPoints::at_zero_and_one(&mesh);
+    let moving = vec![true; mesh.num_vertices()];
+    let dense = flow_direction_with(&mesh, &f, &nu, fixed, &moving, &CauchyOptions::dense());
+    let fast = flow_direction_with(&mesh, &f, &nu, fixed, &moving, &CauchyOptions::fast());
+    let scale = dense.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    let diff = fast.iter().zip(&dense).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+    assert!(diff <= 1e-10 * scale, "{:e}", diff / scale);
+    assert_eq!(fast[fixed.p], C64::new(0.0, 0.0));
+    assert_eq!(fast[fixed.q], C64::new(0.0, 0.0));
+}
