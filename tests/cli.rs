@@ -740,3 +740,56 @@ fn lbs_refinement_keeps_the_coarse_nodes_and_a_bad_solver_name_is_refused() {
         &["--solver", "flow"],
     );
 }
+
+#[test]
+fn the_cauchy_evaluation_is_set_from_a_config_and_fast_agrees_with_dense() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("swirl.vtp");
+    grid_map_file(
+        &input,
+        32,
+        |[x, y]| [x + 0.1 * x * y, y + 0.05 * x * x],
+        |[x, y]| x.hypot(y) < 0.45,
+    );
+    let run = |method: &str| {
+        let output = dir.path().join(format!("{method}.vtp"));
+        let config = dir.path().join(format!("{method}.toml"));
+        let cauchy = format!(
+            "[options.step.cauchy]\nmethod = \"{method}\"\nfast = {{ tolerance = 1e-12 }}\n"
+        );
+        job_config(&config, "inpaint", &input, &output, &cauchy);
+        let s = bhf_ok(&["run", path_str(&config)]);
+        assert_eq!(s["flipped_faces"], 0);
+        read_mesh(&output)
+            .unwrap()
+            .point_array("f")
+            .unwrap()
+            .clone()
+    };
+    let (dense, fast) = (run("dense"), run("fast"));
+    let scale = dense.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let diff = dense
+        .values
+        .iter()
+        .zip(&fast.values)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(diff <= 1e-8 * scale, "fast vs dense map: {diff:e}");
+
+    let typo = dir.path().join("typo.toml");
+    let output = dir.path().join("typo.vtp");
+    job_config(
+        &typo,
+        "inpaint",
+        &input,
+        &output,
+        "[options.step.cauchy]\nmethd = \"fast\"\n",
+    );
+    let out = bhf(&["run", path_str(&typo)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("typo.toml") && stderr.contains("methd"),
+        "{stderr}"
+    );
+    assert!(!output.exists());
+}

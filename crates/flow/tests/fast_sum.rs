@@ -211,7 +211,11 @@ fn fast_direction_matches_the_dense_direction() {
     let dense = flow_direction_with(&mesh, &f, &nu, fixed, &moving, &CauchyOptions::dense());
     let fast = flow_direction_with(&mesh, &f, &nu, fixed, &moving, &CauchyOptions::fast());
     let scale = dense.iter().map(|v| v.norm()).fold(0.0, f64::max);
-    let diff = fast.iter().zip(&dense).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+    let diff = fast
+        .iter()
+        .zip(&dense)
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
     assert!(diff <= 1e-10 * scale, "{:e}", diff / scale);
     assert_eq!(fast[fixed.p], C64::new(0.0, 0.0));
     assert_eq!(fast[fixed.q], C64::new(0.0, 0.0));
