@@ -793,3 +793,53 @@ fn the_cauchy_evaluation_is_set_from_a_config_and_fast_agrees_with_dense() {
     );
     assert!(!output.exists());
 }
+
+#[test]
+fn bench_json_rows_carry_the_fields_scripts_compare() {
+    let out = bhf(&[
+        "bench",
+        "--json",
+        "--sizes",
+        "17",
+        "--refine",
+        "5:17",
+        "--min-seconds",
+        "0",
+        "--thread-counts",
+        "1,2",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("one JSON object per line"))
+        .collect();
+    assert_eq!(
+        rows.len(),
+        8,
+        "dense and fast × direction and refine × 2 thread counts"
+    );
+    for row in &rows {
+        for key in [
+            "case",
+            "vertices",
+            "faces",
+            "method",
+            "threads",
+            "seconds",
+            "max_rel_diff",
+        ] {
+            assert!(!row[key].is_null(), "{key} missing in {row}");
+        }
+        assert_eq!(row["vertices"], 289);
+        let diff = row["max_rel_diff"].as_f64().unwrap();
+        match row["method"].as_str().unwrap() {
+            "dense" => assert_eq!(diff, 0.0),
+            "fast" => assert!(diff <= 1e-10, "{row}"),
+            other => panic!("method {other}"),
+        }
+    }
+}

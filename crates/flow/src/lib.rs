@@ -1,10 +1,13 @@
 //! The exact Beltrami holomorphic flow (BHF) on PL maps (`shared/math/bhf.md` §2–§3).
 //!
 //! Owns: the closed-form Cauchy integral of a triangle ([`triangle_cauchy`]), the sum of it
-//! over a PL density with shared vertex logarithms ([`CauchySum`]), the BHF direction
+//! over a PL density with shared vertex logarithms ([`CauchySum`], dense: every target
+//! against every triangle), the same sum by the fast multipole method ([`fast_cauchy_sum`]:
+//! quadtree, exact near field, expansions of the triangle moments elsewhere, to a requested
+//! tolerance), the choice between them ([`CauchyOptions`]), the BHF direction
 //! ([`flow_direction`]), the adaptive step ([`adaptive_step`]), one flow step
-//! ([`flow_step`]) and the reconstruction of a map from a Beltrami coefficient
-//! ([`reconstruct`]).
+//! ([`flow_step`]), the reconstruction of a map from a Beltrami coefficient
+//! ([`reconstruct`]) and the name of the reconstruction a caller picks ([`Solver`]).
 //!
 //! Depends on `bhf-mesh` only. Later stages (inpainting, refinement, stitching) call
 //! [`flow_step`] inside their own loops.
