@@ -220,3 +220,22 @@ fn fast_direction_matches_the_dense_direction() {
     assert_eq!(fast[fixed.p], C64::new(0.0, 0.0));
     assert_eq!(fast[fixed.q], C64::new(0.0, 0.0));
 }
+
+#[test]
+fn strongly_graded_image() {
+    // Triangles near 0 shrink ~100 times more than those at the rim (as on a flattened
+    // cortex), so the quadtree is deep in the middle and shallow outside.
+    let mut rng = Lcg(41);
+    let mesh = random_mesh(48, 0.4, &mut rng);
+    let f: Vec<C64> = mesh
+        .source_points()
+        .iter()
+        .map(|&z| z * (0.01 + z.norm_sqr()))
+        .collect();
+    let q: Vec<C64> = (0..mesh.num_faces()).map(|_| rng.complex()).collect();
+    let targets = targets_of(&f, &mut rng);
+    for tolerance in [1e-6, 1e-10] {
+        let diff = max_relative_difference(&mesh, &f, &q, &targets, &with_tolerance(tolerance, 64));
+        assert!(diff <= tolerance, "tol {tolerance:e}: {diff:e}");
+    }
+}
