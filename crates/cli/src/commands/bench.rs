@@ -285,11 +285,17 @@ fn time_direction(
     Ok((best, values))
 }
 
-/// `max |a − b| / max |b|` over the vertices in `mask`.
+/// `max |a − b| / max |b|` over the vertices in `mask` (the plain difference where `b` is 0
+/// on all of them).
 fn max_rel_diff(a: &[C64], b: &[C64], mask: &[bool]) -> f64 {
     let picked = || (0..b.len()).filter(|&v| mask[v]);
     let scale = picked().map(|v| b[v].norm()).fold(0.0, f64::max);
-    picked().map(|v| (a[v] - b[v]).norm()).fold(0.0, f64::max) / scale
+    let diff = picked().map(|v| (a[v] - b[v]).norm()).fold(0.0, f64::max);
+    if scale > 0.0 {
+        diff / scale
+    } else {
+        diff
+    }
 }
 
 /// Rows as a table, with the fast/dense speed-up of each case, or as JSON lines.
