@@ -127,7 +127,7 @@ fn upward_pass(tree: &QuadTree, ops: &Operators, sources: &Sources) -> Vec<f64> 
             .par_chunks_mut(stride)
             .zip(&tree.cells[level.clone()])
             .for_each_init(Work::default, |work, (out, cell)| {
-                let own = (cell.centre, cell.half);
+                let own = (cell.centre, cell.moment_scale());
                 if cell.is_leaf() {
                     for &s in &tree.sources[range(&cell.sources)] {
                         let s = s as usize;
@@ -139,7 +139,7 @@ fn upward_pass(tree: &QuadTree, ops: &Operators, sources: &Sources) -> Vec<f64> 
                 for child in range(&cell.children) {
                     let c = &tree.cells[child];
                     let from = coefficients(tail, child - level.end, ops.order());
-                    ops.add_shifted_multipole(from, (c.centre, c.half), own, out, work);
+                    ops.add_shifted_multipole(from, (c.centre, c.moment_scale()), own, out, work);
                 }
             });
     }
@@ -181,7 +181,13 @@ fn downward_pass(
                 for &b in lists.far.of(c) {
                     let source = &tree.cells[b as usize];
                     let from = coefficients(multipoles, b as usize, ops.order());
-                    ops.add_multipole_to_local(from, (source.centre, source.half), own, out, work);
+                    ops.add_multipole_to_local(
+                        from,
+                        (source.centre, source.moment_scale()),
+                        own,
+                        out,
+                        work,
+                    );
                 }
             });
     }

@@ -40,6 +40,12 @@ impl Cell {
     pub fn has_targets(&self) -> bool {
         !self.targets.is_empty()
     }
+
+    /// The scale of the cell's moments: its size, or the reach of its triangles where they
+    /// stick out farther, so that no scaled moment grows with the order.
+    pub fn moment_scale(&self) -> f64 {
+        self.half.max(self.source_radius)
+    }
 }
 
 /// Cells in breadth-first order, so that each level is a contiguous range and children come

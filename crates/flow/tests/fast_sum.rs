@@ -239,3 +239,36 @@ fn strongly_graded_image() {
         assert!(diff <= tolerance, "tol {tolerance:e}: {diff:e}");
     }
 }
+
+#[test]
+fn a_sliver_reaching_far_beyond_its_deep_cell() {
+    // All of the image within 1e-4 of 0 but one vertex at 1: the triangles around that vertex
+    // are slivers whose centroids lie near 1/3, where a cluster of targets 1e-9 wide makes the
+    // quadtree deep, so their cells are about 1e9 times smaller than they are. (Narrower
+    // slivers make the closed form itself lose digits: at width 1e-9 the dense sum and the
+    // per-triangle closed form already differ by 1e-6.)
+    let mut rng = Lcg(43);
+    let mesh = random_mesh(16, 0.3, &mut rng);
+    let far = mesh.num_vertices() / 2 + 3;
+    let f: Vec<C64> = mesh
+        .source_points()
+        .iter()
+        .enumerate()
+        .map(|(v, &z)| {
+            if v == far {
+                C64::new(1.0, 0.0)
+            } else {
+                1e-4 * z
+            }
+        })
+        .collect();
+    let q: Vec<C64> = (0..mesh.num_faces()).map(|_| rng.complex()).collect();
+    let centroid = (0..mesh.num_faces())
+        .find(|&t| mesh.faces()[t].contains(&far))
+        .map(|t| mesh.faces()[t].iter().map(|&v| f[v]).sum::<C64>() / 3.0)
+        .unwrap();
+    let mut targets = f.clone();
+    targets.extend((0..2000).map(|_| centroid + 1e-9 * rng.complex()));
+    let diff = max_relative_difference(&mesh, &f, &q, &targets, &with_tolerance(1e-10, 16));
+    assert!(diff <= 1e-10, "{diff:e}");
+}
