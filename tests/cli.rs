@@ -796,8 +796,12 @@ fn the_cauchy_evaluation_is_set_from_a_config_and_fast_agrees_with_dense() {
 
 #[test]
 fn bench_json_rows_carry_the_fields_scripts_compare() {
+    let dir = tempfile::tempdir().unwrap();
+    let figure = dir.path().join("plots").join("bench.png");
     let out = bhf(&[
         "bench",
+        "--figure",
+        path_str(&figure),
         "--json",
         "--sizes",
         "17",

@@ -6,7 +6,8 @@
 //! ([`draw_checker_map`], [`draw_scalar_field`], [`draw_face_field`], [`draw_edges`],
 //! [`draw_polyline`], [`colorbar`]), textured orthographic renders of 3D surfaces
 //! ([`render_textured_surface`] with [`checker_texture`] or [`RasterTexture`]), a built-in
-//! bitmap font ([`Image::draw_text`]) and layout ([`hstack`], [`vstack`], [`titled`]).
+//! bitmap font ([`Image::draw_text`]), layout ([`hstack`], [`vstack`], [`titled`]) and
+//! log-log line plots ([`loglog_plot`]).
 //!
 //! **May depend on** the `png` encoder and the standard library only. It depends on no
 //! other bhf crate: meshes come in as plain slices (`&[[usize; 3]]` faces, `&[[f64; 2]]` or
@@ -40,6 +41,7 @@ mod colormap;
 mod font;
 mod image;
 mod plane;
+mod plot;
 mod raster;
 mod surface;
 mod texture;
@@ -53,6 +55,7 @@ pub use plane::{
     draw_checker_map, draw_edges, draw_face_field, draw_polyline, draw_scalar_field, CHECKER_DARK,
     CHECKER_LIGHT, FLIP_RED, TINT_STRENGTH,
 };
+pub use plot::{loglog_plot, Series};
 pub use raster::rasterize_triangle;
 pub use surface::{render_textured_surface, Camera};
 pub use texture::{checker_texture, RasterTexture, TEXTURE_DARK, TEXTURE_LIGHT};

@@ -5,8 +5,10 @@ use anyhow::{ensure, Context, Result};
 use bhf_flow::{flow_direction_with, CauchyOptions, FastOptions, FixedPoints, Method};
 use bhf_mesh::{grid, AnalyticMap, TriMesh, C64};
 use bhf_refine::{refine, RefineOptions};
+use bhf_render::{loglog_plot, Series};
 use clap::Args;
 use serde::Serialize;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(Debug, Args)]
@@ -40,6 +42,9 @@ pub struct BenchArgs {
     /// one run).
     #[arg(long, default_value_t = 1.0)]
     pub min_seconds: f64,
+    /// Also write a log-log figure (PNG) of the direction rows' seconds against vertices.
+    #[arg(long)]
+    pub figure: Option<PathBuf>,
     /// Print one JSON object per row instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -100,7 +105,38 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             refinement_rows(args, coarse, fine, t, &mut table)?;
         }
     }
+    if let Some(path) = &args.figure {
+        write_figure(path, &table.rows)?;
+    }
     Ok(())
+}
+
+/// One line per method and thread count through the direction rows.
+fn write_figure(path: &Path, rows: &[Row]) -> Result<()> {
+    const COLORS: [[u8; 3]; 4] = [
+        [40, 90, 200],
+        [200, 50, 40],
+        [120, 160, 240],
+        [240, 140, 90],
+    ];
+    let mut series: Vec<Series> = Vec::new();
+    for row in rows.iter().filter(|r| r.case.starts_with("direction")) {
+        let plural = if row.threads == 1 { "" } else { "s" };
+        let label = format!("{}, {} thread{plural}", row.method, row.threads);
+        let point = [row.vertices as f64, row.seconds];
+        match series.iter_mut().find(|s| s.label == label) {
+            Some(s) => s.points.push(point),
+            None => series.push(Series {
+                color: COLORS[series.len() % COLORS.len()],
+                label,
+                points: vec![point],
+            }),
+        }
+    }
+    let plot = loglog_plot(&series, "vertices", "seconds per BHF direction", 720, 520);
+    crate::create_parent(path)?;
+    bhf_io::write_atomic(path, &plot.to_png())
+        .with_context(|| format!("writing the figure {}", path.display()))
 }
 
 fn parse_refinement(text: &str) -> Result<(usize, usize)> {
@@ -302,6 +338,7 @@ fn max_rel_diff(a: &[C64], b: &[C64], mask: &[bool]) -> f64 {
 struct Table {
     json: bool,
     dense_seconds: Option<(String, usize, f64)>,
+    rows: Vec<Row>,
 }
 
 impl Table {
@@ -323,14 +360,21 @@ impl Table {
         Self {
             json,
             dense_seconds: None,
+            rows: Vec::new(),
         }
     }
 
     fn push(&mut self, row: Row) -> Result<()> {
         if self.json {
             println!("{}", serde_json::to_string(&row)?);
-            return Ok(());
+        } else {
+            self.print(&row);
         }
+        self.rows.push(row);
+        Ok(())
+    }
+
+    fn print(&mut self, row: &Row) {
         let key = (row.case.clone(), row.threads);
         let speedup = match (&self.dense_seconds, row.method) {
             (Some((case, threads, dense)), "fast") if (case.clone(), *threads) == key => {
@@ -356,6 +400,5 @@ impl Table {
             row.compared,
             speedup
         );
-        Ok(())
     }
 }
