@@ -847,3 +847,45 @@ fn bench_json_rows_carry_the_fields_scripts_compare() {
         }
     }
 }
+
+#[test]
+fn reconstruct_with_dense_and_fast_sums_gives_the_same_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("bump_mu.vtp");
+    let grid = bhf(&[
+        "grid",
+        "--n",
+        "32",
+        "--mu-of",
+        "bump",
+        "--output",
+        path_str(&input),
+    ]);
+    assert!(grid.status.success());
+    let run = |method: &str| {
+        let output = dir.path().join(format!("{method}.vtp"));
+        let s = bhf_ok(&[
+            "reconstruct",
+            "--cauchy",
+            method,
+            "--input",
+            path_str(&input),
+            "--output",
+            path_str(&output),
+        ]);
+        assert_eq!(s["cauchy"]["method"], method);
+        assert_eq!(s["flipped_faces"], 0);
+        read_mesh(&output)
+            .unwrap()
+            .point_array("f")
+            .unwrap()
+            .values
+            .clone()
+    };
+    let (dense, fast) = (run("dense"), run("fast"));
+    let diff = dense
+        .iter()
+        .zip(&fast)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(diff < 1e-9, "{diff:e}");
+}

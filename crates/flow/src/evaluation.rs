@@ -5,6 +5,8 @@ use crate::{fast_cauchy_sum, CauchyScratch, CauchySum, FastOptions};
 use bhf_mesh::{TriMesh, C64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::str::FromStr;
 
 /// Below this many (target, contributing edge) pairs the dense sum is faster than the
 /// hierarchical one (`bhf bench --sizes 9,13,17,25,33`: they cross between 13² and 17²).
@@ -20,6 +22,31 @@ pub enum Method {
     Dense,
     /// The fast multipole evaluation, to `FastOptions::tolerance`.
     Fast,
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Auto => "auto",
+            Self::Dense => "dense",
+            Self::Fast => "fast",
+        })
+    }
+}
+
+impl FromStr for Method {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "auto" => Ok(Self::Auto),
+            "dense" => Ok(Self::Dense),
+            "fast" => Ok(Self::Fast),
+            other => Err(format!(
+                "unknown Cauchy evaluation {other:?} (expected \"auto\", \"dense\" or \"fast\")"
+            )),
+        }
+    }
 }
 
 /// The config's `[options.step.cauchy]` table.

@@ -3,7 +3,7 @@
 use crate::map_file::{complex_array, map_output, read_domain, read_map, read_mask, Domain};
 use crate::{progress, shown, summary};
 use anyhow::{Context, Result};
-use bhf_flow::Solver;
+use bhf_flow::{CauchyOptions, Method, Solver};
 use bhf_inpaint::{inpaint, InpaintOptions, InpaintRecord, Inpainting, MuFill};
 use bhf_io::DataArray;
 use bhf_mesh::{map_quality, C64};
@@ -32,6 +32,10 @@ pub struct InpaintArgs {
     /// solve; refused if it folds).
     #[arg(long, default_value_t = Solver::Bhf)]
     pub solver: Solver,
+    /// How each flow step sums its Cauchy integrals: auto (dense on small meshes, fast
+    /// multipole above) | dense (the exact reference) | fast.
+    #[arg(long, default_value_t = Method::Auto)]
+    pub cauchy: Method,
     /// Also write the JSON summary here.
     #[arg(long)]
     pub summary: Option<PathBuf>,
@@ -42,6 +46,8 @@ pub struct InpaintArgs {
 pub struct InpaintSummary {
     pub command: &'static str,
     pub solver: Solver,
+    /// The Cauchy evaluation the flow steps were set to use.
+    pub cauchy: CauchyOptions,
     pub input: String,
     pub output: String,
     pub vertices: usize,
@@ -61,12 +67,13 @@ pub struct InpaintSummary {
 }
 
 pub fn run(args: &InpaintArgs) -> Result<()> {
-    let options = InpaintOptions {
+    let mut options = InpaintOptions {
         mu_fill: args.mu_fill,
         max_iterations: args.max_iterations,
         solver: args.solver,
         ..Default::default()
     };
+    options.step.cauchy.method = args.cauchy;
     let summary = inpaint_file(&args.input, &args.output, &args.unknown_field, &options)?;
     summary::emit(&summary, args.summary.as_deref())
 }
@@ -86,12 +93,12 @@ pub fn inpaint_file(
         .with_context(|| format!("{}: cannot inpaint", shown(input)))?;
     write_inpainting(output, &domain, &result, &unknown)?;
     Ok(summarize(
-        input,
-        output,
+        (input, output),
         &domain,
         &result,
         &f0,
         &unknown,
+        options.step.cauchy,
         clock.elapsed().as_secs_f64(),
     ))
 }
@@ -135,12 +142,12 @@ pub fn write_inpainting(
 }
 
 fn summarize(
-    input: &Path,
-    output: &Path,
+    (input, output): (&Path, &Path),
     domain: &Domain,
     result: &Inpainting,
     f0: &[C64],
     unknown: &[bool],
+    cauchy: CauchyOptions,
     seconds: f64,
 ) -> InpaintSummary {
     let mesh = &domain.mesh;
@@ -152,6 +159,7 @@ fn summarize(
     InpaintSummary {
         command: "inpaint",
         solver: result.solver,
+        cauchy,
         input: shown(input),
         output: shown(output),
         vertices: mesh.num_vertices(),

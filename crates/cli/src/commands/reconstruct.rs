@@ -3,7 +3,9 @@
 use crate::map_file::{complex_array, identity_of_planar, map_output, read_domain, read_mu};
 use crate::{progress, shown, summary};
 use anyhow::{bail, Result};
-use bhf_flow::{reconstruct, FixedPoints, IterationRecord, ReconstructOptions};
+use bhf_flow::{
+    reconstruct, CauchyOptions, FixedPoints, IterationRecord, Method, ReconstructOptions,
+};
 use bhf_mesh::{map_quality, TriMesh};
 use clap::Args;
 use serde::Serialize;
@@ -28,11 +30,17 @@ pub struct ReconstructArgs {
     /// Iteration limit.
     #[arg(long, default_value_t = ReconstructOptions::default().max_iterations)]
     pub max_iterations: usize,
+    /// How each flow step sums its Cauchy integrals: auto (dense on small meshes, fast
+    /// multipole above) | dense (the exact reference) | fast.
+    #[arg(long, default_value_t = Method::Auto)]
+    pub cauchy: Method,
 }
 
 #[derive(Debug, Serialize)]
 struct Summary {
     command: &'static str,
+    /// The Cauchy evaluation the flow steps were set to use.
+    cauchy: CauchyOptions,
     input: String,
     output: String,
     vertices: usize,
@@ -55,10 +63,11 @@ pub fn run(args: &ReconstructArgs) -> Result<()> {
     let target = read_mu(&args.input, &domain.data, "mu")?;
     let start = identity_of_planar(&args.input, mesh)?;
     let fixed = fixed_points(&args.input, mesh, &args.fixed)?;
-    let options = ReconstructOptions {
+    let mut options = ReconstructOptions {
         max_iterations: args.max_iterations,
         ..Default::default()
     };
+    options.step.cauchy.method = args.cauchy;
     let bar = progress::iteration_bar(options.max_iterations, "reconstruct");
     let result = reconstruct(mesh, start, &target, fixed, &options, |r| {
         bar.set_position(r.iteration as u64);
@@ -81,6 +90,7 @@ pub fn run(args: &ReconstructArgs) -> Result<()> {
     bhf_io::write_mesh(&args.output, &out)?;
     let summary = Summary {
         command: "reconstruct",
+        cauchy: options.step.cauchy,
         input: shown(&args.input),
         output: shown(&args.output),
         vertices: mesh.num_vertices(),

@@ -3,7 +3,7 @@
 use crate::map_file::{complex_array, map_output, read_domain, read_map, Domain};
 use crate::{progress, shown, summary};
 use anyhow::{bail, Context, Result};
-use bhf_flow::Solver;
+use bhf_flow::{CauchyOptions, Method, Solver};
 use bhf_mesh::{grid, map_quality, TriMesh, C64};
 use bhf_refine::{refine, RefineOptions, RefineRecord, Refinement};
 use clap::Args;
@@ -32,6 +32,10 @@ pub struct RefineArgs {
     /// solve; refused if it folds).
     #[arg(long, default_value_t = Solver::Bhf)]
     pub solver: Solver,
+    /// How each flow step sums its Cauchy integrals: auto (dense on small meshes, fast
+    /// multipole above) | dense (the exact reference) | fast.
+    #[arg(long, default_value_t = Method::Auto)]
+    pub cauchy: Method,
     /// Also write the JSON summary here.
     #[arg(long)]
     pub summary: Option<PathBuf>,
@@ -42,6 +46,8 @@ pub struct RefineArgs {
 pub struct RefineSummary {
     pub command: &'static str,
     pub solver: Solver,
+    /// The Cauchy evaluation the flow steps were set to use.
+    pub cauchy: CauchyOptions,
     pub input: String,
     pub output: String,
     pub coarse_cells: usize,
@@ -60,11 +66,12 @@ pub struct RefineSummary {
 }
 
 pub fn run(args: &RefineArgs) -> Result<()> {
-    let options = RefineOptions {
+    let mut options = RefineOptions {
         max_iterations: args.max_iterations,
         solver: args.solver,
         ..Default::default()
     };
+    options.step.cauchy.method = args.cauchy;
     let s = refine_file(&args.input, args.factor, args.fine, &args.output, &options)?;
     summary::emit(&s, args.summary.as_deref())
 }
@@ -101,6 +108,7 @@ pub fn refine_file(
     Ok(RefineSummary {
         command: "refine",
         solver: result.solver,
+        cauchy: options.step.cauchy,
         input: shown(input),
         output: shown(output),
         coarse_cells: l,
