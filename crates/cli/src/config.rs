@@ -68,6 +68,10 @@ pub struct CortexJob {
     /// Curve indices per subproblem; by proximity when absent.
     pub groups: Option<Vec<Vec<usize>>>,
     pub curves: Vec<CurveSpec>,
+    /// Midpoint subdivision steps applied to the surface (and alike to every per-vertex
+    /// input) before anything else: each multiplies the triangles by 4; vertex ids stay.
+    #[serde(default)]
+    pub subdivide: usize,
     #[serde(default)]
     pub options: InpaintOptions,
 }

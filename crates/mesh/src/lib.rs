@@ -28,6 +28,7 @@ mod laplacian;
 mod lbs;
 mod mesh;
 mod plmap;
+mod subdivide;
 mod topology;
 
 pub use analytic::AnalyticMap;
@@ -41,6 +42,7 @@ pub use plmap::{
     beltrami_coefficients, count_flipped, differential, differentials, jacobians, map_quality,
     Differential, MapQuality,
 };
+pub use subdivide::{subdivide_midpoints, Subdivided};
 pub use topology::Topology;
 
 /// Complex double: points of the plane, map values, Beltrami coefficients.

@@ -1,6 +1,7 @@
 //! The main job (paper §5.4): a cortical hemisphere and its landmark curves in, a global
 //! landmark-matching parameterization of the disk out, by stitching local solutions.
 
+use super::subdivision::Subdivision;
 use crate::config::{CortexJob, CurveSource, CurveTarget, MedialWall, Mode};
 use crate::{progress, shown, summary};
 use anyhow::{bail, Context, Result};
@@ -61,8 +62,10 @@ struct Summary {
 
 pub fn run(job: &CortexJob) -> Result<()> {
     let clock = Instant::now();
-    let surface = bhf_io::read_surface(&job.surface)?;
-    let remove = medial_wall(job, surface.points.len())?;
+    let mut surface = bhf_io::read_surface(&job.surface)?;
+    let coarse_count = surface.points.len();
+    let subdivision = Subdivision::apply(job.subdivide, &job.surface, &mut surface)?;
+    let remove = subdivision.flags(medial_wall(job, coarse_count)?);
     let patch = cut_to_disk(&surface.points, &surface.triangles, &remove)
         .with_context(|| format!("{}: cannot cut the surface to a disk", shown(&job.surface)))?;
     let flat_clock = Instant::now();
@@ -78,7 +81,8 @@ pub fn run(job: &CortexJob) -> Result<()> {
         flattening_seconds
     );
     let uv = flat.uv.clone();
-    let depth = patch_values(&patch, &read_array(&job.sulc)?, &job.sulc)?;
+    let sulc = subdivision.values(read_array(&job.sulc, coarse_count)?);
+    let depth = patch_values(&patch, &sulc);
     let curves = read_curves(job, &patch, &depth)?;
     check_curves(&patch.mesh, &curves).with_context(|| "the landmark curves".to_string())?;
     let targets: Vec<Vec<C64>> = job
@@ -168,7 +172,7 @@ pub fn run(job: &CortexJob) -> Result<()> {
             landmark_of[v] = c as f64;
         }
     }
-    let shown_positions = display_positions(job, &patch, surface.points.len())?;
+    let shown_positions = display_positions(job, &patch, coarse_count, &subdivision)?;
     let outputs = write_outputs(
         dir,
         &patch,
@@ -248,7 +252,12 @@ fn region_mu(
 }
 
 /// The 3D positions `surface.vtp` shows: the display surface's, or the computation surface's.
-fn display_positions(job: &CortexJob, patch: &Patch, count: usize) -> Result<Vec<[f64; 3]>> {
+fn display_positions(
+    job: &CortexJob,
+    patch: &Patch,
+    count: usize,
+    subdivision: &Subdivision,
+) -> Result<Vec<[f64; 3]>> {
     let Some(path) = &job.display_surface else {
         return Ok(patch.mesh.positions().to_vec());
     };
@@ -260,10 +269,12 @@ fn display_positions(job: &CortexJob, patch: &Patch, count: usize) -> Result<Vec
             display.points.len()
         );
     }
-    Ok(patch.original.iter().map(|&v| display.points[v]).collect())
+    let points = subdivision.points(display.points);
+    Ok(patch.original.iter().map(|&v| points[v]).collect())
 }
 
-fn read_array(path: &Path) -> Result<Vec<f64>> {
+/// The one per-vertex array of `path`, which must have `count` values.
+fn read_array(path: &Path, count: usize) -> Result<Vec<f64>> {
     let arrays = bhf_io::read_vertex_data(path)?;
     let first = arrays
         .into_iter()
@@ -277,36 +288,28 @@ fn read_array(path: &Path) -> Result<Vec<f64>> {
             first.components
         );
     }
+    if first.values.len() != count {
+        bail!(
+            "{}: {} values, but the surface has {count} vertices",
+            shown(path),
+            first.values.len()
+        );
+    }
     Ok(first.values)
 }
 
 /// Per-vertex flags of the medial wall: thickness 0, or a non-zero mask.
 fn medial_wall(job: &CortexJob, count: usize) -> Result<Vec<bool>> {
-    let (path, values, is_wall): (&Path, Vec<f64>, fn(f64) -> bool) = match &job.medial_wall {
-        MedialWall::Thickness(path) => (path, read_array(path)?, |t| t == 0.0),
-        MedialWall::Mask(path) => (path, read_array(path)?, |m| m != 0.0),
+    let (path, is_wall): (&Path, fn(f64) -> bool) = match &job.medial_wall {
+        MedialWall::Thickness(path) => (path, |t| t == 0.0),
+        MedialWall::Mask(path) => (path, |m| m != 0.0),
     };
-    if values.len() != count {
-        bail!(
-            "{}: {} values, but the surface has {count} vertices",
-            shown(path),
-            values.len()
-        );
-    }
-    Ok(values.into_iter().map(is_wall).collect())
+    Ok(read_array(path, count)?.into_iter().map(is_wall).collect())
 }
 
 /// Surface values (`V_surface`) on the patch's vertices.
-fn patch_values(patch: &Patch, values: &[f64], path: &Path) -> Result<Vec<f64>> {
-    if values.len() != patch.local.len() {
-        bail!(
-            "{}: {} values, but the surface has {} vertices",
-            shown(path),
-            values.len(),
-            patch.local.len()
-        );
-    }
-    Ok(patch.original.iter().map(|&v| values[v]).collect())
+fn patch_values(patch: &Patch, values: &[f64]) -> Vec<f64> {
+    patch.original.iter().map(|&v| values[v]).collect()
 }
 
 /// The curves as patch vertex paths, from surface vertex ids.

@@ -3,3 +3,4 @@
 pub mod cortex;
 pub mod inpaint_distorted;
 pub mod refine;
+mod subdivision;
