@@ -64,7 +64,8 @@ pub fn fill_mu(
     tv: &TvOptions,
 ) -> Result<Vec<C64>, InpaintError> {
     let edges = dual_edges(mesh);
-    let mut current = DirichletSolver::new(&edges, known_face)?.solve(mu);
+    let harmonic = DirichletSolver::new(&edges, known_face)?;
+    let mut current = harmonic.solve(mu);
     if fill == MuFill::Harmonic {
         return Ok(current);
     }
@@ -79,7 +80,8 @@ pub fn fill_mu(
                 )
             })
             .collect();
-        let next = DirichletSolver::new(&reweighted, known_face)?.solve(mu);
+        // Same graph, new weights: only the numeric factorization is redone.
+        let next = harmonic.reweighted(&reweighted)?.solve(mu);
         let change = next
             .iter()
             .zip(&current)

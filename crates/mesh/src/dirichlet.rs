@@ -3,8 +3,10 @@
 
 use crate::C64;
 use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Mat, Side};
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a Dirichlet problem has no unique solution.
@@ -20,13 +22,28 @@ pub enum DirichletError {
 
 /// Minimizes `Σ_e w_e |x_a − x_b|²` over the free nodes with the fixed nodes' values given,
 /// i.e. solves the weighted Laplace equation at every free node. The sparse Cholesky
-/// factorization of the free block is computed once and reused for every right-hand side.
+/// factorization of the free block is computed once and reused for every right-hand side;
+/// [`DirichletSolver::reweighted`] refactors new weights on the same graph without redoing
+/// the ordering and the symbolic analysis.
 pub struct DirichletSolver {
     /// Per node: its index among the free nodes, or `None` if fixed.
     free_index: Vec<Option<usize>>,
     /// Per free node, its couplings `(fixed node, weight)`.
     boundary: Vec<Vec<(usize, f64)>>,
-    llt: faer::sparse::linalg::solvers::Llt<usize, f64>,
+    pattern: Arc<Pattern>,
+    llt: Llt<usize, f64>,
+}
+
+/// What depends on the graph but not on its weights: the free block's sparsity, where each
+/// edge's weight lands in it, and the symbolic factorization.
+struct Pattern {
+    edges: Vec<[usize; 2]>,
+    matrix: SymbolicSparseColMat<usize>,
+    /// Per edge: the stored entries it adds `+w` to (diagonals of its free ends) and `−w` to
+    /// (the two off-diagonal entries when both ends are free).
+    plus: Vec<[Option<usize>; 2]>,
+    minus: Vec<[Option<usize>; 2]>,
+    symbolic: SymbolicLlt<usize>,
 }
 
 impl DirichletSolver {
@@ -45,26 +62,54 @@ impl DirichletSolver {
                 count += 1;
             }
         }
-        let mut matrix = sprs::TriMat::new((count, count));
-        let mut boundary = vec![Vec::new(); count];
+        check_weights(edges)?;
+        let pattern = Arc::new(Pattern::new(edges, &free_index, count)?);
+        Self::factor(free_index, pattern, edges)
+    }
+
+    /// The solver of the same graph and fixed nodes with new weights: `edges` must list the
+    /// same `(a, b)` pairs in the same order as the ones this solver was built from.
+    pub fn reweighted(&self, edges: &[(usize, usize, f64)]) -> Result<Self, DirichletError> {
+        assert!(
+            edges.len() == self.pattern.edges.len()
+                && edges
+                    .iter()
+                    .zip(&self.pattern.edges)
+                    .all(|(&(a, b, _), &[pa, pb])| (a, b) == (pa, pb)),
+            "reweighted needs the edges the solver was built from"
+        );
+        check_weights(edges)?;
+        Self::factor(self.free_index.clone(), Arc::clone(&self.pattern), edges)
+    }
+
+    /// The numeric factorization of the free block with the weights of `edges`.
+    fn factor(
+        free_index: Vec<Option<usize>>,
+        pattern: Arc<Pattern>,
+        edges: &[(usize, usize, f64)],
+    ) -> Result<Self, DirichletError> {
+        let mut values = vec![0.0; pattern.matrix.compute_nnz()];
+        let mut boundary = vec![Vec::new(); count_free(&free_index)];
         for (e, &(a, b, w)) in edges.iter().enumerate() {
-            if !w.is_finite() {
-                return Err(DirichletError::BadWeight(e, w));
+            for slot in pattern.plus[e].iter().flatten() {
+                values[*slot] += w;
+            }
+            for slot in pattern.minus[e].iter().flatten() {
+                values[*slot] -= w;
             }
             for (i, j) in [(a, b), (b, a)] {
-                if let Some(fi) = free_index[i] {
-                    matrix.add_triplet(fi, fi, w);
-                    match free_index[j] {
-                        Some(fj) => matrix.add_triplet(fi, fj, -w),
-                        None => boundary[fi].push((j, w)),
-                    }
+                if let (Some(fi), None) = (free_index[i], free_index[j]) {
+                    boundary[fi].push((j, w));
                 }
             }
         }
-        let llt = cholesky(&matrix.to_csc())?;
+        let matrix = SparseColMatRef::new(pattern.matrix.as_ref(), &values);
+        let llt = Llt::try_new_with_symbolic(pattern.symbolic.clone(), matrix, Side::Lower)
+            .map_err(|_| DirichletError::Singular)?;
         Ok(Self {
             free_index,
             boundary,
+            pattern,
             llt,
         })
     }
@@ -89,25 +134,107 @@ impl DirichletSolver {
     }
 }
 
-fn cholesky(
-    csc: &sprs::CsMat<f64>,
-) -> Result<faer::sparse::linalg::solvers::Llt<usize, f64>, DirichletError> {
-    let n = csc.rows();
-    let (indptr, indices, data) = (
-        csc.indptr().to_owned().into_raw_storage(),
-        csc.indices(),
-        csc.data(),
-    );
-    let symbolic = SymbolicSparseColMat::new_checked(n, n, indptr, None, indices.to_vec());
-    let matrix = SparseColMat::new(symbolic, data.to_vec());
-    matrix
-        .sp_cholesky(Side::Lower)
-        .map_err(|_| DirichletError::Singular)
+fn check_weights(edges: &[(usize, usize, f64)]) -> Result<(), DirichletError> {
+    match edges.iter().position(|e| !e.2.is_finite()) {
+        Some(e) => Err(DirichletError::BadWeight(e, edges[e].2)),
+        None => Ok(()),
+    }
+}
+
+fn count_free(free_index: &[Option<usize>]) -> usize {
+    free_index.iter().filter(|f| f.is_some()).count()
+}
+
+impl Pattern {
+    fn new(
+        edges: &[(usize, usize, f64)],
+        free_index: &[Option<usize>],
+        count: usize,
+    ) -> Result<Self, DirichletError> {
+        // Assembled once with unit entries, only for the layout: sprs sorts and merges.
+        let mut triplets = sprs::TriMat::new((count, count));
+        for fi in 0..count {
+            triplets.add_triplet(fi, fi, 1.0);
+        }
+        for &(a, b, _) in edges {
+            if let (Some(fa), Some(fb)) = (free_index[a], free_index[b]) {
+                triplets.add_triplet(fa, fb, 1.0);
+                triplets.add_triplet(fb, fa, 1.0);
+            }
+        }
+        let csc: sprs::CsMat<f64> = triplets.to_csc();
+        let slot = |i: usize, j: usize| csc.nnz_index(i, j).map(|n| n.0);
+        let (mut plus, mut minus) = (Vec::with_capacity(edges.len()), Vec::new());
+        for &(a, b, _) in edges {
+            let (fa, fb) = (free_index[a], free_index[b]);
+            plus.push([fa.and_then(|f| slot(f, f)), fb.and_then(|f| slot(f, f))]);
+            minus.push(match (fa, fb) {
+                (Some(fa), Some(fb)) => [slot(fa, fb), slot(fb, fa)],
+                _ => [None, None],
+            });
+        }
+        let matrix = SymbolicSparseColMat::new_checked(
+            count,
+            count,
+            csc.indptr().to_owned().into_raw_storage(),
+            None,
+            csc.indices().to_vec(),
+        );
+        let symbolic = SymbolicLlt::try_new(matrix.as_ref(), Side::Lower)
+            .map_err(|_| DirichletError::Singular)?;
+        Ok(Self {
+            edges: edges.iter().map(|&(a, b, _)| [a, b]).collect(),
+            matrix,
+            plus,
+            minus,
+            symbolic,
+        })
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn reweighting_equals_building_anew() {
+        // A 3 × 3 grid graph, corners fixed; new weights on the same edges.
+        let node = |i: usize, j: usize| 3 * j + i;
+        let mut edges = Vec::new();
+        for j in 0..3 {
+            for i in 0..3 {
+                if i < 2 {
+                    edges.push((node(i, j), node(i + 1, j), 1.0 + 0.1 * (i + j) as f64));
+                }
+                if j < 2 {
+                    edges.push((node(i, j), node(i, j + 1), 2.0 - 0.2 * i as f64));
+                }
+            }
+        }
+        let fixed: Vec<bool> = (0..9).map(|v| [0, 2, 6, 8].contains(&v)).collect();
+        let values: Vec<C64> = (0..9).map(|v| C64::new(v as f64, (v * v) as f64)).collect();
+        let first = DirichletSolver::new(&edges, &fixed).unwrap();
+        let heavier: Vec<_> = edges
+            .iter()
+            .map(|&(a, b, w)| (a, b, w * (1.0 + a as f64)))
+            .collect();
+        let reused = first.reweighted(&heavier).unwrap().solve(&values);
+        let fresh = DirichletSolver::new(&heavier, &fixed)
+            .unwrap()
+            .solve(&values);
+        for (r, f) in reused.iter().zip(&fresh) {
+            assert!((r - f).norm() < 1e-13, "{r} vs {f}");
+        }
+        assert!(
+            (reused[4] - first.solve(&values)[4]).norm() > 1e-3,
+            "the weights matter"
+        );
+        let bad: Vec<_> = edges.iter().map(|&(a, b, _)| (a, b, f64::NAN)).collect();
+        assert!(matches!(
+            first.reweighted(&bad),
+            Err(DirichletError::BadWeight(0, _))
+        ));
+    }
 
     #[test]
     fn path_graph_interpolates_linearly() {
