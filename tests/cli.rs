@@ -792,6 +792,23 @@ fn the_cauchy_evaluation_is_set_from_a_config_and_fast_agrees_with_dense() {
         "{stderr}"
     );
     assert!(!output.exists());
+
+    let zero = dir.path().join("zero_tolerance.toml");
+    job_config(
+        &zero,
+        "inpaint",
+        &input,
+        &output,
+        "[options.step.cauchy]\nfast = { tolerance = 0.0 }\n",
+    );
+    let out = bhf(&["run", path_str(&zero)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("zero_tolerance.toml") && stderr.contains("tolerance 0 is not in"),
+        "{stderr}"
+    );
+    assert!(!output.exists());
 }
 
 #[test]

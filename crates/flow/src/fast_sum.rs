@@ -9,9 +9,10 @@ use bhf_mesh::{TriMesh, C64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Accuracy and shape of the hierarchical evaluation.
+/// Accuracy and shape of the hierarchical evaluation. Read from a config, out-of-range values
+/// are errors (see [`FastOptions::check`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(try_from = "UncheckedFastOptions")]
 pub struct FastOptions {
     /// Requested error relative to the largest value of the sum.
     pub tolerance: f64,
@@ -32,7 +33,59 @@ impl Default for FastOptions {
     }
 }
 
+/// [`FastOptions`] as written in a config, before [`FastOptions::check`].
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct UncheckedFastOptions {
+    tolerance: f64,
+    leaf_size: usize,
+    separation: f64,
+}
+
+impl Default for UncheckedFastOptions {
+    fn default() -> Self {
+        let FastOptions {
+            tolerance,
+            leaf_size,
+            separation,
+        } = FastOptions::default();
+        Self {
+            tolerance,
+            leaf_size,
+            separation,
+        }
+    }
+}
+
+impl TryFrom<UncheckedFastOptions> for FastOptions {
+    type Error = String;
+
+    fn try_from(raw: UncheckedFastOptions) -> Result<Self, String> {
+        let options = Self {
+            tolerance: raw.tolerance,
+            leaf_size: raw.leaf_size,
+            separation: raw.separation,
+        };
+        options.check().map(|()| options)
+    }
+}
+
 impl FastOptions {
+    /// `tolerance` in `[1e-15, 1)` (the dense sum itself rounds at about 1e-14), `leaf_size`
+    /// at least 1, `separation` in `(0, 1)`.
+    pub fn check(&self) -> Result<(), String> {
+        if !(1e-15..1.0).contains(&self.tolerance) {
+            return Err(format!("tolerance {} is not in [1e-15, 1)", self.tolerance));
+        }
+        if self.leaf_size == 0 {
+            return Err("leaf_size must be at least 1".into());
+        }
+        if !(self.separation > 0.0 && self.separation < 1.0) {
+            return Err(format!("separation {} is not in (0, 1)", self.separation));
+        }
+        Ok(())
+    }
+
     /// Terms per expansion: the two truncation errors of an interaction shrink like `ρ^p`
     /// relative to its size, so `p = ⌈ln tol / ln ρ⌉` (measured on random densities over
     /// random and folded meshes, `tests/fast_sum.rs`: the error stays 100 times below `tol`).
@@ -70,6 +123,9 @@ pub fn fast_cauchy_sum(
 ) -> (Vec<C64>, FastStats) {
     assert_eq!(f.len(), mesh.num_vertices(), "one map value per vertex");
     assert_eq!(q.len(), mesh.num_faces(), "one density value per face");
+    if let Err(problem) = options.check() {
+        panic!("fast_cauchy_sum: {problem}");
+    }
     let faces: Vec<usize> = (0..q.len())
         .filter(|&t| q[t] != C64::new(0.0, 0.0))
         .collect();
@@ -312,6 +368,21 @@ impl NearField {
 mod tests {
     use super::*;
     use bhf_mesh::grid;
+
+    #[test]
+    fn options_out_of_range_are_refused_when_read() {
+        let read = |text: &str| serde_json::from_str::<FastOptions>(text);
+        assert_eq!(read("{}").unwrap(), FastOptions::default());
+        assert_eq!(read(r#"{"tolerance": 1e-6}"#).unwrap().tolerance, 1e-6);
+        for bad in [
+            r#"{"tolerance": 0}"#,
+            r#"{"separation": 1.0}"#,
+            r#"{"leaf_size": 0}"#,
+        ] {
+            assert!(read(bad).is_err(), "{bad}");
+        }
+        assert!(read(r#"{"tolerence": 1e-6}"#).is_err());
+    }
 
     #[test]
     fn order_grows_with_the_requested_digits() {
