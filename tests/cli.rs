@@ -506,6 +506,7 @@ fn cortex_config(dir: &Path, edit: &[(&str, &str)]) -> PathBuf {
 
 #[test]
 fn the_main_job_matches_every_landmark_without_folding_in_both_modes() {
+    let mut mean_abs_mu = Vec::new();
     for mode in ["stitched", "single"] {
         let dir = tempfile::tempdir().unwrap();
         let config = cortex_config(
@@ -519,14 +520,32 @@ fn the_main_job_matches_every_landmark_without_folding_in_both_modes() {
             String::from_utf8_lossy(&out.stderr)
         );
         let s = json(&out.stdout);
-        assert!(s["landmark_max_error"].as_f64().unwrap() <= 1e-6, "{mode}");
-        assert_eq!(s["flipped_faces"], 0, "{mode}");
-        assert_eq!(s["curves"], 5);
+        let map = &s["map"];
+        assert!(
+            map["landmark_max_error"].as_f64().unwrap() <= 1e-9,
+            "{mode}"
+        );
+        assert_eq!(s["curves"].as_array().unwrap().len(), 5);
         assert_eq!(
             s["subproblems"].as_array().unwrap().len(),
             if mode == "stitched" { 2 } else { 1 }
         );
-        assert_eq!(s["flattening"]["flipped_faces"], 0);
+        // Every surface given is measured, for the flattening and for the map; no face is
+        // folded or nearly degenerate against the flattened surface.
+        for part in [&s["flattening"], map] {
+            for surface in ["white", "pial", "midthickness", "inflated"] {
+                let q = &part["distortion"][surface];
+                assert_eq!(q["flipped_faces"], 0, "{mode} {surface}");
+                assert!(q["mean_abs_mu"].as_f64().unwrap() > 0.0, "{mode} {surface}");
+            }
+        }
+        let flattened = &map["distortion"][s["flattened_surface"].as_str().unwrap()];
+        assert!(flattened["max_abs_mu"].as_f64().unwrap() <= 0.95, "{mode}");
+        assert!(
+            flattened["min_jacobian_ratio"].as_f64().unwrap() >= 1e-6,
+            "{mode}"
+        );
+        mean_abs_mu.push(flattened["mean_abs_mu"].as_f64().unwrap());
         for name in [
             "surface.vtp",
             "flat.vtp",
@@ -542,6 +561,13 @@ fn the_main_job_matches_every_landmark_without_folding_in_both_modes() {
         let flat = bhf_io::read_surface(&dir.path().join("out/flat.gii")).unwrap();
         assert_eq!(flat.triangles.len(), surface.triangles.len());
     }
+    // Stitching costs at most 0.005 of mean |mu| over solving all curves at once.
+    assert!(
+        mean_abs_mu[0] <= mean_abs_mu[1] + 0.005,
+        "stitched {} vs single {}",
+        mean_abs_mu[0],
+        mean_abs_mu[1]
+    );
 }
 
 #[test]
@@ -560,8 +586,8 @@ fn the_main_job_refuses_bad_landmarks_and_groups() {
         ),
         (
             &[(
-                "region_radius = 0.05",
-                "region_radius = 0.05\nregion_radiu = 1",
+                "mode = \"stitched\"",
+                "mode = \"stitched\"\nregion_radiu = 1",
             )],
             "region_radiu",
         ),

@@ -4,6 +4,7 @@
 
 use crate::shown;
 use anyhow::{Context, Result};
+use bhf_cortex::CortexJob;
 use bhf_inpaint::InpaintOptions;
 use bhf_refine::RefineOptions;
 use serde::Deserialize;
@@ -17,7 +18,7 @@ pub enum Job {
     InpaintExperiment(InpaintExperimentJob),
     Refine(RefineJob),
     RefineExperiment(RefineExperimentJob),
-    Cortex(CortexJob),
+    Cortex(Box<CortexJob>),
 }
 
 impl Job {
@@ -36,109 +37,13 @@ impl Job {
             "inpaint_experiment" => table.try_into().map(Self::InpaintExperiment),
             "refine" => table.try_into().map(Self::Refine),
             "refine_experiment" => table.try_into().map(Self::RefineExperiment),
-            "cortex" => table.try_into().map(Self::Cortex),
+            "cortex" => table.try_into().map(|job| Self::Cortex(Box::new(job))),
             other => return Err(format!(
                 "unknown job `{other}`, expected one of `inpaint`, `inpaint_experiment`, `refine`, `refine_experiment`, `cortex`"
             )),
         };
         job.map_err(|e| e.to_string())
     }
-}
-
-/// The main job: a hemisphere and its landmark curves in, a landmark-matching
-/// parameterization of the disk out (`bhf run configs/cortex_fsaverage5.toml`).
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CortexJob {
-    pub output_dir: PathBuf,
-    /// The cortical surface the parameterization is computed on (GIFTI, FreeSurfer or VTK);
-    /// the inflated surface flattens with far less distortion than white or pial.
-    pub surface: PathBuf,
-    /// Another surface of the same hemisphere (same vertices) whose positions `surface.vtp`
-    /// shows, e.g. the pial surface; the arrays stay those of `surface`.
-    pub display_surface: Option<PathBuf>,
-    pub medial_wall: MedialWall,
-    /// Per-vertex sulcal depth (GIFTI shape or FreeSurfer sulc): deep is large.
-    pub sulc: PathBuf,
-    #[serde(default)]
-    pub mode: Mode,
-    /// Faces within this disk distance of a subproblem's curves form its region.
-    #[serde(default = "default_region_radius")]
-    pub region_radius: f64,
-    /// Curve indices per subproblem; by proximity when absent.
-    pub groups: Option<Vec<Vec<usize>>>,
-    pub curves: Vec<CurveSpec>,
-    /// Midpoint subdivision steps applied to the surface (and alike to every per-vertex
-    /// input) before anything else: each multiplies the triangles by 4; vertex ids stay.
-    #[serde(default)]
-    pub subdivide: usize,
-    #[serde(default)]
-    pub options: InpaintOptions,
-}
-
-/// Where the medial wall is: thickness 0 in a per-vertex file, or a non-zero mask.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "lowercase")]
-pub enum MedialWall {
-    Thickness(PathBuf),
-    Mask(PathBuf),
-}
-
-/// Stitched subproblems, or one global landmark matching for comparison.
-#[derive(Debug, Clone, Copy, Default, Deserialize, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Mode {
-    #[default]
-    Stitched,
-    Single,
-}
-
-/// A landmark curve: surface vertex ids and a target in the disk.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CurveSpec {
-    pub name: String,
-    #[serde(flatten)]
-    pub source: CurveSource,
-    #[serde(default)]
-    pub target: CurveTarget,
-}
-
-/// How a curve's vertices are given.
-#[derive(Debug, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CurveSource {
-    /// Traced along the sulcal fundus between two surface vertices.
-    Trace([usize; 2]),
-    /// An ordered list of surface vertex ids.
-    Vertices(Vec<usize>),
-    /// A FreeSurfer .label, a JSON array or a CSV list of ordered vertex ids.
-    File(PathBuf),
-}
-
-/// Where a curve goes: the chord between its end points, or a polyline of the disk.
-#[derive(Debug, Default, Deserialize)]
-#[serde(untagged)]
-pub enum CurveTarget {
-    #[default]
-    #[serde(deserialize_with = "straighten")]
-    Straighten,
-    Polyline(Vec<[f64; 2]>),
-}
-
-fn straighten<'de, D: serde::Deserializer<'de>>(d: D) -> Result<(), D::Error> {
-    let word = String::deserialize(d)?;
-    if word == "straighten" {
-        Ok(())
-    } else {
-        Err(serde::de::Error::custom(format!(
-            "unknown target '{word}': use \"straighten\" or a list of [x, y] points"
-        )))
-    }
-}
-
-fn default_region_radius() -> f64 {
-    0.05
 }
 
 /// `bhf refine` from a config file: `factor` or `fine` sets the fine grid.
@@ -217,11 +122,13 @@ fn default_panel_pixels() -> usize {
     480
 }
 
-/// Reads and checks a config file.
-pub fn read_job(path: &Path) -> Result<Job> {
+/// Reads and checks a config file; returns the job and the file's text.
+pub fn read_job(path: &Path) -> Result<(Job, String)> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("{}: cannot read the config", shown(path)))?;
-    Job::parse(&text).map_err(|e| anyhow::anyhow!("{}: {}", shown(path), e.trim_end()))
+    let job =
+        Job::parse(&text).map_err(|e| anyhow::anyhow!("{}: {}", shown(path), e.trim_end()))?;
+    Ok((job, text))
 }
 
 #[cfg(test)]

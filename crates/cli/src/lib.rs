@@ -45,6 +45,9 @@ pub enum Command {
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     init_logging();
+    if std::env::var_os("BHF_FAER_PARALLEL").is_none() {
+        faer::set_global_parallelism(faer::Par::Seq);
+    }
     if let Some(threads) = cli.threads {
         anyhow::ensure!(threads > 0, "--threads must be at least 1");
         rayon::ThreadPoolBuilder::new()

@@ -2,7 +2,9 @@
 //! step: direction toward a target μ, then the best safe step along it.
 
 use crate::{flow_direction_with, CauchyOptions, FixedPoints};
-use bhf_mesh::{count_flipped, differentials, Differential, TriMesh, C64};
+use bhf_mesh::{
+    count_flipped, differentials, distortion_threshold, first_reach, Differential, TriMesh, C64,
+};
 use serde::{Deserialize, Serialize};
 
 /// Limits of the step search, and how the direction is evaluated.
@@ -55,33 +57,8 @@ impl FaceLine {
 
     /// Smallest `t > 0` with `J(t) = |a(t)|² − |b(t)|² = 0`, `∞` if none.
     fn first_fold(&self) -> f64 {
-        let (a0, a1, b0, b1) = (self.at.fz, self.slope.fz, self.at.fzbar, self.slope.fzbar);
-        let c0 = a0.norm_sqr() - b0.norm_sqr();
-        let c1 = 2.0 * ((a0 * a1.conj()).re - (b0 * b1.conj()).re);
-        let c2 = a1.norm_sqr() - b1.norm_sqr();
-        smallest_positive_root(c0, c1, c2)
+        first_reach(self.at, self.slope, 1.0)
     }
-}
-
-/// Smallest positive root of `c0 + c1 t + c2 t²` (`0` if `c0 ≤ 0`, `∞` if there is none),
-/// by the cancellation-free form of the quadratic formula.
-fn smallest_positive_root(c0: f64, c1: f64, c2: f64) -> f64 {
-    if !(c0 > 0.0) {
-        return 0.0;
-    }
-    let positive = |t: f64| if t > 0.0 { t } else { f64::INFINITY };
-    if c2 == 0.0 {
-        return if c1 < 0.0 { -c0 / c1 } else { f64::INFINITY };
-    }
-    let disc = c1 * c1 - 4.0 * c2 * c0;
-    if disc < 0.0 {
-        return f64::INFINITY;
-    }
-    let h = -0.5 * (c1 + c1.signum() * disc.sqrt());
-    if h == 0.0 {
-        return f64::INFINITY;
-    }
-    positive(h / c2).min(positive(c0 / h))
 }
 
 /// Chooses `t ∈ (0, threshold_fraction · t_thr]` (and `≤ max_step`) minimizing
@@ -136,17 +113,10 @@ fn face_lines(mesh: &TriMesh, f: &[C64], fdot: &[C64]) -> Vec<FaceLine> {
         .collect()
 }
 
-fn first_fold(lines: &[FaceLine]) -> f64 {
-    lines
-        .iter()
-        .map(FaceLine::first_fold)
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// The first `t > 0` at which some face of `f + t·direction` has zero Jacobian (`∞` if none):
 /// every `t` below it keeps the map a diffeomorphism. `f`, `direction`: `V` values.
 pub fn fold_threshold(mesh: &TriMesh, f: &[C64], direction: &[C64]) -> f64 {
-    first_fold(&face_lines(mesh, f, direction))
+    distortion_threshold(mesh, f, direction, 1.0)
 }
 
 /// Rungs `cap · r^k`, `r = 2^{-1/2}`, down to `cap · 2^{-30}`.
@@ -257,20 +227,6 @@ pub fn flow_step(
 mod tests {
     use super::*;
     use bhf_mesh::grid;
-
-    #[test]
-    fn roots_of_the_jacobian_quadratic() {
-        // (1 − t)(1 − t/3) = 1 − 4t/3 + t²/3: first root 1.
-        assert!((smallest_positive_root(1.0, -4.0 / 3.0, 1.0 / 3.0) - 1.0).abs() < 1e-15);
-        // 1 + t²: never zero.
-        assert_eq!(smallest_positive_root(1.0, 0.0, 1.0), f64::INFINITY);
-        // 1 − t²: root 1 (the other is negative).
-        assert!((smallest_positive_root(1.0, 0.0, -1.0) - 1.0).abs() < 1e-15);
-        // Linear 2 − t.
-        assert_eq!(smallest_positive_root(2.0, -1.0, 0.0), 2.0);
-        // Roots at −1 and −2: none positive.
-        assert_eq!(smallest_positive_root(2.0, 3.0, 1.0), f64::INFINITY);
-    }
 
     #[test]
     fn threshold_is_where_a_face_first_folds() {

@@ -22,7 +22,8 @@ pub struct InpaintOptions {
     pub tv: TvOptions,
     pub max_iterations: usize,
     /// Stop (once the known values are restored) when an iteration lowers the residual by less
-    /// than this fraction of all that the iterations so far have gained.
+    /// than this fraction of all that the iterations so far have gained, or of the start's
+    /// residual.
     pub stall_tolerance: f64,
     pub step: StepOptions,
     /// The two vertices the flow keeps fixed; both must be known (default: a known vertex
@@ -59,6 +60,11 @@ pub enum Initialization {
     /// The harmonic start folded this many faces: the loop started from the affine map that
     /// best fits `f0` on the known vertices and restored the known values progressively.
     Affine { harmonic_flipped_faces: usize },
+    /// The linear Beltrami start folded this many faces: the loop started from the map the
+    /// caller gave ([`inpaint_from`]).
+    Given {
+        linear_beltrami_flipped_faces: usize,
+    },
 }
 
 /// One outer iteration: a flow step, then a restore.
@@ -121,7 +127,25 @@ pub fn inpaint(
 ) -> Result<Inpainting, InpaintError> {
     let problem = Problem::new(mesh, f0, unknown, options)?;
     match options.solver {
-        Solver::Bhf => flow_inpainting(mesh, f0, problem, options, progress),
+        Solver::Bhf => flow_inpainting(mesh, f0, None, problem, options, progress),
+        Solver::Lbs => problem.linear_beltrami(mesh, f0)?.checked(),
+    }
+}
+
+/// [`inpaint`] with the flow's start given: `start` (`V`) is a diffeomorphism equal to `f0`
+/// on every known vertex, used when the linear Beltrami start folds (instead of the harmonic
+/// and affine ones), so that the known values hold from the first iteration on.
+pub fn inpaint_from(
+    mesh: &TriMesh,
+    f0: &[C64],
+    unknown: &[bool],
+    start: &[C64],
+    options: &InpaintOptions,
+    progress: impl FnMut(&InpaintRecord),
+) -> Result<Inpainting, InpaintError> {
+    let problem = Problem::new(mesh, f0, unknown, options)?;
+    match options.solver {
+        Solver::Bhf => flow_inpainting(mesh, f0, Some(start), problem, options, progress),
         Solver::Lbs => problem.linear_beltrami(mesh, f0)?.checked(),
     }
 }
@@ -233,6 +257,7 @@ fn linear_beltrami_map(
 fn flow_inpainting(
     mesh: &TriMesh,
     f0: &[C64],
+    start: Option<&[C64]>,
     problem: Problem,
     options: &InpaintOptions,
     mut progress: impl FnMut(&InpaintRecord),
@@ -244,7 +269,7 @@ fn flow_inpainting(
         fixed,
     } = problem;
     let restorer = Restorer::new(mesh, &known)?;
-    let (mut f, initialization) = initial_map(mesh, f0, &known, &target, &restorer)?;
+    let (mut f, initialization) = initial_map(mesh, f0, &known, &target, &restorer, start)?;
     let initial = mu_residual_l2(mesh, &f, &target);
     let (mut history, mut residual): (Vec<InpaintRecord>, f64) = (Vec::new(), initial);
     let clock = Instant::now();
@@ -277,8 +302,10 @@ fn flow_inpainting(
         progress(&record);
         history.push(record);
         let gained = initial - next;
-        let stalled =
-            step.t == 0.0 || (gained > 0.0 && residual - next < options.stall_tolerance * gained);
+        let step_gain = residual - next;
+        let stalled = step.t == 0.0
+            || step_gain < options.stall_tolerance * initial
+            || (gained > 0.0 && step_gain < options.stall_tolerance * gained);
         residual = next;
         if restore_fraction == 1.0 && stalled {
             break;
@@ -408,19 +435,30 @@ fn default_fixed(mesh: &TriMesh, known: &[bool]) -> FixedPoints {
 
 /// The first of these that folds nothing: the linear Beltrami solution with the target μ
 /// and `f0` on the known vertices (it reproduces `f0` exactly where the target is `μ(f0)`),
-/// the harmonic extension of `f0`, and on a planar domain the affine map that best fits `f0`
-/// on the known vertices.
+/// the `given` start, the harmonic extension of `f0`, and on a planar domain the affine map
+/// that best fits `f0` on the known vertices.
 fn initial_map(
     mesh: &TriMesh,
     f0: &[C64],
     known: &[bool],
     target: &[C64],
     restorer: &Restorer,
+    given: Option<&[C64]>,
 ) -> Result<(Vec<C64>, Initialization), InpaintError> {
-    if let Ok(map) = linear_beltrami_map(mesh, f0, known, target) {
-        if count_flipped(mesh, &map) == 0 {
-            return Ok((map, Initialization::LinearBeltrami));
-        }
+    let linear = linear_beltrami_map(mesh, f0, known, target).ok();
+    let linear_flipped = linear
+        .as_ref()
+        .map_or(usize::MAX, |m| count_flipped(mesh, m));
+    if let Some(map) = linear.filter(|_| linear_flipped == 0) {
+        return Ok((map, Initialization::LinearBeltrami));
+    }
+    if let Some(start) = given {
+        return Ok((
+            start.to_vec(),
+            Initialization::Given {
+                linear_beltrami_flipped_faces: linear_flipped,
+            },
+        ));
     }
     let harmonic = restorer.extend(f0);
     let flipped = count_flipped(mesh, &harmonic);

@@ -19,8 +19,8 @@ mod restore;
 pub use baselines::{interpolate_coordinates, CoordinateInterpolation};
 pub use error::InpaintError;
 pub use inpaint::{
-    inpaint, linear_beltrami_inpainting, Initialization, InpaintOptions, InpaintRecord, Inpainting,
-    LinearBeltramiInpainting,
+    inpaint, inpaint_from, linear_beltrami_inpainting, Initialization, InpaintOptions,
+    InpaintRecord, Inpainting, LinearBeltramiInpainting,
 };
 pub use mu_fill::{fill_mu, MuFill, TvOptions};
 pub use restore::Restorer;

@@ -13,6 +13,9 @@ use bhf_mesh::{
 /// keeps `f` close to quasiconformal with the same coefficient.
 pub struct Restorer {
     solver: DirichletSolver,
+    /// The linear Beltrami system's pattern and symbolic factorization, built once: each
+    /// extension only refactors it numerically with a map's μ.
+    beltrami: Option<LinearBeltramiSolver>,
     known: Vec<bool>,
 }
 
@@ -27,8 +30,10 @@ impl Restorer {
             .zip(cotan_weights(mesh))
             .map(|(&[a, b], w)| (a, b, w.max(0.0)))
             .collect();
+        let conformal = vec![C64::new(0.0, 0.0); mesh.num_faces()];
         Ok(Self {
             solver: DirichletSolver::new(&edges, known)?,
+            beltrami: LinearBeltramiSolver::new(mesh, &conformal, known).ok(),
             known: known.to_vec(),
         })
     }
@@ -42,9 +47,10 @@ impl Restorer {
     /// `μ(f)` (`f`: a diffeomorphism, `V`); the harmonic one if that system is not positive
     /// definite.
     pub fn extend_along(&self, mesh: &TriMesh, f: &[C64], values: &[C64]) -> Vec<C64> {
-        match LinearBeltramiSolver::new(mesh, &beltrami_coefficients(mesh, f), &self.known) {
-            Ok(solver) => solver.solve(values),
-            Err(_) => self.extend(values),
+        let mu = beltrami_coefficients(mesh, f);
+        match self.beltrami.as_ref().map(|b| b.with_mu(mesh, &mu)) {
+            Some(Ok(solver)) => solver.solve(values),
+            _ => self.extend(values),
         }
     }
 

@@ -84,17 +84,43 @@ pub fn trace_curve(
     vertices.reverse();
     Ok(Curve {
         name: name.into(),
-        vertices,
+        vertices: without_corner_cuts(mesh, vertices),
     })
 }
 
-/// Checks every curve: at least two vertices, in range, joined by edges, off the patch
-/// boundary, and no two curves sharing a vertex (on a triangulated surface, curves along
-/// edges can only cross or touch at a vertex).
+/// The path with every vertex `b` of a run `a → b → c` around one triangle left out (the edge
+/// `a → c` is shorter on the surface, and a straight target could not keep the triangle).
+fn without_corner_cuts(mesh: &TriMesh, mut path: Vec<usize>) -> Vec<usize> {
+    let faces = face_set(mesh);
+    let mut k = 1;
+    while k + 1 < path.len() {
+        if faces.contains(&sorted([path[k - 1], path[k], path[k + 1]])) {
+            path.remove(k);
+            k = k.saturating_sub(1).max(1);
+        } else {
+            k += 1;
+        }
+    }
+    path
+}
+
+fn face_set(mesh: &TriMesh) -> HashSet<[usize; 3]> {
+    mesh.faces().iter().map(|&f| sorted(f)).collect()
+}
+
+fn sorted(mut f: [usize; 3]) -> [usize; 3] {
+    f.sort_unstable();
+    f
+}
+
+/// Checks every curve: at least two vertices, in range, joined by edges, no three consecutive
+/// ones on one triangle, off the patch boundary, and no two curves sharing a vertex (on a
+/// triangulated surface, curves along edges can only cross or touch at a vertex).
 pub fn check_curves(mesh: &TriMesh, curves: &[Curve]) -> Result<(), LandmarkError> {
     let n = mesh.num_vertices();
     let edges: HashSet<[usize; 2]> = mesh.topology().edges().iter().copied().collect();
     let boundary = mesh.topology().boundary_vertex_mask();
+    let faces = face_set(mesh);
     let mut owner: Vec<Option<usize>> = vec![None; n];
     for (c, curve) in curves.iter().enumerate() {
         if curve.vertices.len() < 2 {
@@ -115,6 +141,18 @@ pub fn check_curves(mesh: &TriMesh, curves: &[Curve]) -> Result<(), LandmarkErro
                     b: pair[1],
                 });
             }
+        }
+        if let Some(run) = curve
+            .vertices
+            .windows(3)
+            .find(|run| faces.contains(&sorted([run[0], run[1], run[2]])))
+        {
+            return Err(LandmarkError::TriangleOnCurve {
+                curve: curve.name.clone(),
+                a: run[0],
+                b: run[1],
+                c: run[2],
+            });
         }
         for &v in &curve.vertices {
             if boundary[v] {
@@ -227,11 +265,42 @@ mod tests {
             check_curves(&mesh, &[outside]),
             Err(LandmarkError::VertexOutOfRange { vertex: 99_999, .. })
         ));
+        // (−0.2, 0) → (0, 0) → (0, 0.2)... on the grid, (i,j), (i+1,j), (i+1,j+1) is a face.
+        let (a, b, c) = (v(0.0, 0.0), v(0.2, 0.0), v(0.2, 0.2));
+        let corner = Curve {
+            name: "corner".into(),
+            vertices: vec![a, b, c],
+        };
+        assert_eq!(
+            check_curves(&mesh, &[corner]),
+            Err(LandmarkError::TriangleOnCurve {
+                curve: "corner".into(),
+                a,
+                b,
+                c
+            })
+        );
         let edge = trace_curve(&mesh, &flat, v(-1.0, -1.0), v(1.0, -1.0), "edge").unwrap();
         assert!(matches!(
             check_curves(&mesh, &[edge]),
             Err(LandmarkError::OnBoundary(..))
         ));
+    }
+
+    #[test]
+    fn a_traced_path_never_turns_around_a_triangle() {
+        // Deep only at the corner (0.2, 0) of the triangle (0,0), (0.2,0), (0.2,0.2): the
+        // weighted shortest path from (0,0) to (0.2,0.2) runs through it (cost 2.0 against
+        // 2.55 for the diagonal); the trace takes the diagonal.
+        let mesh = grid(10);
+        let v = |x: f64, y: f64| mesh.nearest_vertex(C64::new(x, y));
+        let legs = [v(0.0, 0.0), v(0.2, 0.0), v(0.2, 0.2)];
+        let depth: Vec<f64> = (0..mesh.num_vertices())
+            .map(|u| if u == legs[1] { 1.0 } else { 0.0 })
+            .collect();
+        let curve = trace_curve(&mesh, &depth, legs[0], legs[2], "leg").unwrap();
+        assert_eq!(curve.vertices, vec![legs[0], legs[2]]);
+        assert_eq!(check_curves(&mesh, &[curve]), Ok(()));
     }
 
     #[test]

@@ -11,13 +11,28 @@ pub struct Patch {
     pub original: Vec<usize>,
     /// For each original vertex, its id on the patch (`None` if cut away).
     pub local: Vec<Option<usize>>,
+    /// Faces the cut dropped besides the removed region's: at pinched vertices, and ears.
+    pub trimmed: Trimmed,
+}
+
+/// What [`cut_to_disk`] dropped to leave a disk every face of which can be mapped well.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Trimmed {
+    /// Faces of smaller components.
+    pub component_faces: usize,
+    /// Faces at vertices where the rest would not be manifold.
+    pub pinch_faces: usize,
+    /// Faces with two or three sides on the boundary: on the disk all their corners would lie
+    /// on the circle, a sliver of `|μ|` near 1 whatever the map.
+    pub ear_faces: usize,
 }
 
 /// Removes the largest connected region of the vertices where `remove` is set (e.g. the
 /// medial wall; stray masked vertices elsewhere are kept so that they do not punch holes),
 /// keeps the largest connected component of the rest, and checks that the result is a disk
 /// (one boundary loop, Euler characteristic 1). Faces at vertices that the cut leaves
-/// non-manifold are dropped too.
+/// non-manifold are dropped too, and ears (faces with two sides on the boundary), until none
+/// is left; [`Patch::trimmed`] counts them.
 pub fn cut_to_disk(
     positions: &[[f64; 3]],
     faces: &[[usize; 3]],
@@ -29,13 +44,31 @@ pub fn cut_to_disk(
         .filter(|f| f.iter().all(|&v| !remove[v]))
         .copied()
         .collect();
+    let mut trimmed = Trimmed::default();
     loop {
+        let before = kept.len();
         kept = largest_component(&kept, positions.len());
+        trimmed.component_faces += before - kept.len();
         let pinched = pinched_vertices(&kept, positions.len());
-        if !pinched.iter().any(|&p| p) {
+        if pinched.iter().any(|&p| p) {
+            let before = kept.len();
+            kept.retain(|f| !f.iter().any(|&v| pinched[v]));
+            trimmed.pinch_faces += before - kept.len();
+            continue;
+        }
+        let ears = ear_faces(&kept);
+        if ears.is_empty() {
             break;
         }
-        kept.retain(|f| !f.iter().any(|&v| pinched[v]));
+        trimmed.ear_faces += ears.len();
+        let mut is_ear = vec![false; kept.len()];
+        for &t in &ears {
+            is_ear[t] = true;
+        }
+        kept = (0..kept.len())
+            .filter(|&t| !is_ear[t])
+            .map(|t| kept[t])
+            .collect();
     }
     if kept.is_empty() {
         return Err(LandmarkError::NothingLeft);
@@ -65,7 +98,35 @@ pub fn cut_to_disk(
         mesh,
         original,
         local,
+        trimmed,
     })
+}
+
+/// Faces with at least two sides on the boundary of `faces`.
+fn ear_faces(faces: &[[usize; 3]]) -> Vec<usize> {
+    let counts = edge_counts(faces);
+    let on_boundary = |a: usize, b: usize| counts[&[a.min(b), a.max(b)]] == 1;
+    (0..faces.len())
+        .filter(|&t| {
+            let f = faces[t];
+            (0..3)
+                .filter(|&k| on_boundary(f[k], f[(k + 1) % 3]))
+                .count()
+                >= 2
+        })
+        .collect()
+}
+
+/// How many faces use each undirected edge `[lo, hi]`.
+fn edge_counts(faces: &[[usize; 3]]) -> std::collections::HashMap<[usize; 2], usize> {
+    let mut counts = std::collections::HashMap::new();
+    for f in faces {
+        for k in 0..3 {
+            let (a, b) = (f[k], f[(k + 1) % 3]);
+            *counts.entry([a.min(b), a.max(b)]).or_default() += 1;
+        }
+    }
+    counts
 }
 
 /// The largest edge-connected region of the masked vertices, as a mask.
@@ -129,14 +190,7 @@ fn largest_component(faces: &[[usize; 3]], num_vertices: usize) -> Vec<[usize; 3
 
 /// Vertices whose faces form more than one fan (or that sit on more than two boundary edges).
 fn pinched_vertices(faces: &[[usize; 3]], num_vertices: usize) -> Vec<bool> {
-    use std::collections::HashMap;
-    let mut edge_count: HashMap<[usize; 2], usize> = HashMap::new();
-    for f in faces {
-        for k in 0..3 {
-            let (a, b) = (f[k], f[(k + 1) % 3]);
-            *edge_count.entry([a.min(b), a.max(b)]).or_default() += 1;
-        }
-    }
+    let edge_count = edge_counts(faces);
     let mut boundary_degree = vec![0usize; num_vertices];
     let mut pinched = vec![false; num_vertices];
     for (&[a, b], &n) in &edge_count {
@@ -170,7 +224,10 @@ mod tests {
     fn a_grid_is_a_disk_and_a_holed_grid_is_not() {
         let (p, f) = lifted(6);
         let patch = cut_to_disk(&p, &f, &vec![false; p.len()]).unwrap();
-        assert_eq!(patch.mesh.num_vertices(), p.len());
+        // The grid's diagonals leave one triangle alone at two of its corners: those ears go.
+        assert_eq!(patch.trimmed.ear_faces, 2);
+        assert_eq!(patch.mesh.num_vertices(), p.len() - 2);
+        assert!(ear_faces(patch.mesh.faces()).is_empty());
         // Removing one interior vertex punches a hole: two boundary loops.
         let mut remove = vec![false; p.len()];
         remove[3 * 7 + 3] = true;
@@ -184,7 +241,11 @@ mod tests {
         remove[1] = true;
         remove[7] = true;
         let patch = cut_to_disk(&p, &f, &remove).unwrap();
-        assert_eq!(patch.mesh.num_vertices(), p.len() - 3);
+        assert_eq!(
+            patch.mesh.num_vertices(),
+            p.len() - 3 - patch.trimmed.ear_faces
+        );
+        assert!(patch.local[3 * 7 + 3].is_some());
     }
 
     #[test]
@@ -220,7 +281,8 @@ mod tests {
         p.extend([[5.0, 5.0, 0.0], [6.0, 5.0, 0.0], [5.0, 6.0, 0.0]]);
         f.push([n, n + 1, n + 2]);
         let patch = cut_to_disk(&p, &f, &vec![false; p.len()]).unwrap();
-        assert_eq!(patch.mesh.num_vertices(), n);
+        assert_eq!(patch.trimmed.component_faces, 1);
+        assert_eq!(patch.mesh.num_vertices(), n - patch.trimmed.ear_faces);
         assert_eq!(patch.local[n], None);
     }
 }

@@ -28,6 +28,22 @@ pub enum LandmarkError {
     NoPath(String),
     #[error("curve {0} touches the patch boundary at vertex {1}; landmarks must lie inside")]
     OnBoundary(String, usize),
-    #[error("the landmark matching still folds {0} faces after {1} repair rounds")]
-    Folded(usize, usize),
+    #[error("a landmark vertex is not inside its subproblem's region")]
+    LandmarkOffRegion(usize),
+    #[error("the flattening leaves {0} faces folded or nearly degenerate after its repair")]
+    FlatteningDegenerate(usize),
+    #[error("curve {curve}: vertices {a}, {b} and {c} follow each other on the curve and are the corners of one triangle; a straight target would flatten it (drop {b})")]
+    TriangleOnCurve {
+        curve: String,
+        a: usize,
+        b: usize,
+        c: usize,
+    },
+    #[error("the landmarks cannot reach their targets inside the region without |mu| above {max_abs_mu}: after {solves} solves, a landmark vertex is still {distance:.3e} from its target")]
+    Unreachable {
+        vertex: usize,
+        distance: f64,
+        solves: usize,
+        max_abs_mu: f64,
+    },
 }

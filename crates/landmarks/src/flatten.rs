@@ -1,4 +1,5 @@
-//! The conformal map of a disk-like surface onto the unit disk, from two sparse solves.
+//! The conformal map of a disk-like surface onto the unit disk, from two sparse solves, with
+//! the faces the discretization leaves nearly degenerate repaired locally.
 //!
 //! A conformal map φ of a disk onto the unit disk with φ(c) = 0 sends the boundary so that
 //! the angle swept up to a boundary point is 2π times the harmonic measure, seen from c, of
@@ -6,26 +7,66 @@
 //! the surface itself from the flux of the Green's function with pole c. A harmonic map with
 //! those boundary values is then φ (conformal maps are harmonic). Discretely: one Dirichlet
 //! solve for the Green's function, one for the harmonic extension, both with cotangent weights.
+//!
+//! Away from the boundary this map is as conformal as a piecewise-linear map of the surface
+//! can be (its mean `|μ|` there matches a least-squares conformal map with a free boundary).
+//! Where the surface's boundary is jagged, the circle squeezes a few boundary faces into
+//! slivers, and negative cotangent weights can fold a face. Those faces are repaired the way
+//! quasi-conformal methods repair folds: their `|μ|` is lowered and the map rebuilt by the
+//! linear Beltrami solver under the same boundary values; where a boundary face cannot be
+//! mended so, the angles of the boundary vertices next to it are evened out.
 
 use crate::LandmarkError;
-use bhf_mesh::{cotan_weights, map_quality, DirichletSolver, MapQuality, TriMesh, C64};
+use bhf_mesh::{
+    cotan_weights, differentials, map_quality, DirichletSolver, LinearBeltramiSolver, MapQuality,
+    TriMesh, C64,
+};
 use std::f64::consts::PI;
 
-/// The unit-disk map of a patch and its distortion.
+/// The unit-disk map of a patch, its distortion and what the repair did.
 #[derive(Debug, Clone)]
 pub struct Flattening {
     /// Disk position of every vertex, `V`.
     pub uv: Vec<C64>,
     /// The vertex sent to 0.
     pub centre: usize,
+    /// Of `uv` against the patch it flattens.
     pub quality: MapQuality,
-    /// Whether the cotangent weights had to be clamped positive to avoid folds.
-    pub clamped_weights: bool,
+    pub repair: FlatteningRepair,
 }
 
+/// What [`flatten_to_disk`] changed after the harmonic-measure map.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FlatteningRepair {
+    /// Boundary vertices whose Green's-function flux was not positive (negative cotangent
+    /// weights) and got the floor share of the circle instead.
+    pub floored_boundary_vertices: usize,
+    /// Faces that were folded or nearly degenerate in the harmonic-measure map.
+    pub bad_faces: usize,
+    /// Linear Beltrami rebuilds of the map.
+    pub rebuilds: usize,
+    /// Boundary vertices whose angle was evened out with their neighbours'.
+    pub respaced_boundary_vertices: usize,
+}
+
+/// Faces whose `|μ|` exceeds this are repaired (the program's outputs stay below 0.95).
+pub const FLATTENING_MAX_ABS_MU: f64 = 0.9;
+/// Faces whose Jacobian is below this fraction of the median are repaired.
+pub const MIN_JACOBIAN_RATIO: f64 = 1e-6;
+/// No boundary vertex gets less than this fraction of the mean share of the circle.
+const MIN_BOUNDARY_SHARE: f64 = 1e-2;
+/// A repaired face's `|μ|` is set to this before the rebuild.
+const REPAIRED_ABS_MU: f64 = 0.5;
+const REBUILDS_PER_ROUND: usize = 5;
+const RESPACING_ROUNDS: usize = 10;
+/// Boundary vertices on either side of a bad face's that are respaced with it.
+const RESPACING_REACH: usize = 2;
+const RESPACING_SWEEPS: usize = 3;
+
 /// Maps a disk-topology mesh onto the unit disk, conformally up to discretization, with the
-/// vertex farthest from the boundary at 0. Falls back to positive (clamped) weights, which
-/// guarantee a fold-free map onto the convex disk (Tutte), if the cotangent map folds.
+/// vertex farthest from the boundary at 0; no face folded, none with `|μ|` above
+/// [`FLATTENING_MAX_ABS_MU`] or a Jacobian below [`MIN_JACOBIAN_RATIO`] × the median.
+/// Errors: not a disk, a singular solve, faces that the repair cannot mend.
 pub fn flatten_to_disk(mesh: &TriMesh) -> Result<Flattening, LandmarkError> {
     let topology = mesh.topology();
     let loops = topology.boundary_loops();
@@ -37,57 +78,152 @@ pub fn flatten_to_disk(mesh: &TriMesh) -> Result<Flattening, LandmarkError> {
     }
     let boundary = &loops[0];
     let centre = farthest_from_boundary(mesh, boundary);
-    let weights = cotan_weights(mesh);
-    let attempt = |clamp: bool| -> Result<Vec<C64>, LandmarkError> {
-        let edges: Vec<(usize, usize, f64)> = topology
-            .edges()
-            .iter()
-            .zip(&weights)
-            .map(|(&[a, b], &w)| (a, b, if clamp { w.max(1e-3) } else { w }))
-            .collect();
-        let angles = boundary_angles(mesh.num_vertices(), &edges, boundary, centre)?;
-        let mut fixed = vec![false; mesh.num_vertices()];
-        for &v in boundary {
-            fixed[v] = true;
-        }
-        let solver = DirichletSolver::new(&edges, &fixed)?;
-        let place = |angles: &[f64]| {
-            let mut values = vec![C64::new(0.0, 0.0); mesh.num_vertices()];
-            for (&v, &theta) in boundary.iter().zip(angles) {
-                values[v] = C64::from_polar(1.0, theta);
-            }
-            solver.solve(&values)
-        };
-        Ok(place(&angles))
-    };
-    let uv = attempt(false)?;
-    let quality = map_quality(mesh, &uv);
-    if quality.flipped_faces == 0 {
-        return Ok(Flattening {
-            uv,
-            centre,
-            quality,
-            clamped_weights: false,
-        });
+    let edges: Vec<(usize, usize, f64)> = topology
+        .edges()
+        .iter()
+        .zip(cotan_weights(mesh))
+        .map(|(&[a, b], w)| (a, b, w))
+        .collect();
+    let mut repair = FlatteningRepair::default();
+    let (mut angles, floored) = boundary_angles(mesh.num_vertices(), &edges, boundary, centre)?;
+    repair.floored_boundary_vertices = floored;
+    let mut fixed = vec![false; mesh.num_vertices()];
+    for &v in boundary {
+        fixed[v] = true;
     }
-    let uv = attempt(true)?;
-    let quality = map_quality(mesh, &uv);
-    Ok(Flattening {
-        uv,
-        centre,
-        quality,
-        clamped_weights: true,
-    })
+    let harmonic = DirichletSolver::new(&edges, &fixed)?;
+    let place = |angles: &[f64]| {
+        let mut values = vec![C64::new(0.0, 0.0); mesh.num_vertices()];
+        for (&v, &theta) in boundary.iter().zip(angles) {
+            values[v] = C64::from_polar(1.0, theta);
+        }
+        harmonic.solve(&values)
+    };
+    let mut uv = place(&angles);
+    repair.bad_faces = bad_faces(mesh, &uv).len();
+    for _ in 0..RESPACING_ROUNDS {
+        let bad = rebuild_bad_faces(mesh, &mut uv, &fixed, &mut repair.rebuilds)?;
+        if bad.is_empty() {
+            let quality = map_quality(mesh, &uv);
+            return Ok(Flattening {
+                uv,
+                centre,
+                quality,
+                repair,
+            });
+        }
+        let respaced = respace_boundary(mesh, boundary, &bad, &mut angles);
+        if respaced == 0 {
+            break;
+        }
+        repair.respaced_boundary_vertices += respaced;
+        uv = place(&angles);
+    }
+    Err(LandmarkError::FlatteningDegenerate(
+        bad_faces(mesh, &uv).len(),
+    ))
+}
+
+/// Faces folded, above [`FLATTENING_MAX_ABS_MU`], or below [`MIN_JACOBIAN_RATIO`] × the
+/// median Jacobian.
+pub(crate) fn bad_faces(mesh: &TriMesh, f: &[C64]) -> Vec<usize> {
+    let d = differentials(mesh, f);
+    let mut jacobians: Vec<f64> = d.iter().map(|x| x.jacobian()).collect();
+    let floor = {
+        let mut sorted = jacobians.clone();
+        sorted.sort_by(f64::total_cmp);
+        MIN_JACOBIAN_RATIO * sorted[sorted.len() / 2]
+    };
+    jacobians.iter_mut().enumerate().for_each(|(t, j)| {
+        if !(d[t].mu().norm() <= FLATTENING_MAX_ABS_MU) {
+            *j = f64::NAN;
+        }
+    });
+    (0..d.len()).filter(|&t| !(jacobians[t] > floor)).collect()
+}
+
+/// Up to [`REBUILDS_PER_ROUND`] linear Beltrami rebuilds of `f` under its values at `fixed`,
+/// each with the bad faces' `|μ|` lowered to [`REPAIRED_ABS_MU`]; returns the faces still
+/// bad.
+fn rebuild_bad_faces(
+    mesh: &TriMesh,
+    f: &mut Vec<C64>,
+    fixed: &[bool],
+    rebuilds: &mut usize,
+) -> Result<Vec<usize>, LandmarkError> {
+    for _ in 0..REBUILDS_PER_ROUND {
+        let bad = bad_faces(mesh, f);
+        if bad.is_empty() {
+            return Ok(bad);
+        }
+        let mut mu: Vec<C64> = differentials(mesh, f).iter().map(|d| d.mu()).collect();
+        for &t in &bad {
+            mu[t] = lowered(mu[t]);
+        }
+        *f = LinearBeltramiSolver::new(mesh, &mu, fixed)?.solve(f);
+        *rebuilds += 1;
+    }
+    Ok(bad_faces(mesh, f))
+}
+
+/// `μ` with its modulus set to [`REPAIRED_ABS_MU`] (0 where its direction is undefined).
+fn lowered(mu: C64) -> C64 {
+    let r = mu.norm();
+    if r.is_finite() && r > 0.0 {
+        mu * (REPAIRED_ABS_MU / r)
+    } else {
+        C64::new(0.0, 0.0)
+    }
+}
+
+/// Evens out the angles of the boundary vertices within [`RESPACING_REACH`] of a bad face's
+/// boundary vertices (each set to the mean of its neighbours', a few sweeps); returns how
+/// many vertices it touched.
+fn respace_boundary(
+    mesh: &TriMesh,
+    boundary: &[usize],
+    bad: &[usize],
+    angles: &mut [f64],
+) -> usize {
+    let n = boundary.len();
+    let mut position = vec![usize::MAX; mesh.num_vertices()];
+    for (k, &v) in boundary.iter().enumerate() {
+        position[v] = k;
+    }
+    let mut chosen = vec![false; n];
+    for &t in bad {
+        for &v in &mesh.faces()[t] {
+            if position[v] != usize::MAX {
+                for d in 0..=2 * RESPACING_REACH {
+                    chosen[(position[v] + n + d - RESPACING_REACH) % n] = true;
+                }
+            }
+        }
+    }
+    // Angles increase along the loop from about 0 to 2π; neighbours across the seam are
+    // read with a turn added or taken away.
+    let angle = |a: &[f64], k: isize| -> f64 {
+        let wrapped = k.rem_euclid(n as isize) as usize;
+        a[wrapped] + 2.0 * PI * (k - wrapped as isize).signum() as f64
+    };
+    for _ in 0..RESPACING_SWEEPS {
+        let old = angles.to_vec();
+        for k in (0..n).filter(|&k| chosen[k]) {
+            angles[k] = 0.5 * (angle(&old, k as isize - 1) + angle(&old, k as isize + 1));
+        }
+    }
+    chosen.iter().filter(|&&c| c).count()
 }
 
 /// Angles of the boundary vertices (in loop order) from the harmonic measure seen from
-/// `centre`: the flux of the discrete Green's function out through each boundary vertex.
+/// `centre`: the flux of the discrete Green's function out through each boundary vertex, at
+/// least [`MIN_BOUNDARY_SHARE`] of the mean. Also returns how many vertices got that floor.
 fn boundary_angles(
     n: usize,
     edges: &[(usize, usize, f64)],
     boundary: &[usize],
     centre: usize,
-) -> Result<Vec<f64>, LandmarkError> {
+) -> Result<(Vec<f64>, usize), LandmarkError> {
     let mut fixed = vec![false; n];
     let mut values = vec![C64::new(0.0, 0.0); n];
     for &v in boundary {
@@ -103,17 +239,22 @@ fn boundary_angles(
         flux[a] += w * (green[b].re - green[a].re);
         flux[b] += w * (green[a].re - green[b].re);
     }
-    let measure: Vec<f64> = boundary.iter().map(|&v| flux[v].max(0.0)).collect();
+    let raw: Vec<f64> = boundary.iter().map(|&v| flux[v]).collect();
+    let mean = raw.iter().map(|m| m.max(0.0)).sum::<f64>() / raw.len() as f64;
+    let floor = MIN_BOUNDARY_SHARE * mean;
+    let floored = raw.iter().filter(|&&m| !(m > floor)).count();
+    let measure: Vec<f64> = raw.iter().map(|&m| m.max(floor)).collect();
     let total: f64 = measure.iter().sum();
     let mut swept = 0.0;
-    Ok(measure
+    let angles = measure
         .iter()
         .map(|&m| {
             let theta = 2.0 * PI * (swept + 0.5 * m) / total;
             swept += m;
             theta
         })
-        .collect())
+        .collect();
+    Ok((angles, floored))
 }
 
 /// The vertex with the largest edge-path distance to the boundary (Dijkstra from it).
@@ -177,7 +318,15 @@ mod tests {
 
     #[test]
     fn a_square_maps_conformally_onto_the_disk() {
-        let mesh = grid(32);
+        // Cut first: the grid's two ear corners would put three corners of a face on the circle.
+        let square = grid(32);
+        let patch = crate::cut_to_disk(
+            square.positions(),
+            square.faces(),
+            &vec![false; square.num_vertices()],
+        )
+        .unwrap();
+        let mesh = patch.mesh;
         let flat = flatten_to_disk(&mesh).unwrap();
         assert_eq!(flat.quality.flipped_faces, 0);
         assert!(flat.uv.iter().all(|z| z.norm() <= 1.0 + 1e-12));
@@ -188,5 +337,57 @@ mod tests {
             flat.quality.mean_abs_mu
         );
         assert!(flat.uv[flat.centre].norm() < 1e-12);
+        assert!(
+            flat.quality.max_abs_mu <= FLATTENING_MAX_ABS_MU,
+            "{:?}",
+            flat.quality
+        );
+        assert!(flat.quality.min_jacobian_ratio >= MIN_JACOBIAN_RATIO);
+        eprintln!("{:?}\n{:?}", flat.quality, flat.repair);
+    }
+
+    #[test]
+    fn the_conformal_map_of_a_disk_is_the_identity_up_to_discretization() {
+        // A fine polar mesh of the unit disk: its own conformal map onto the disk, centred.
+        let (rings, sectors) = (24, 96);
+        let mut points = vec![[0.0, 0.0, 0.0]];
+        for r in 1..=rings {
+            for s in 0..sectors {
+                let (radius, theta) = (
+                    r as f64 / rings as f64,
+                    2.0 * PI * s as f64 / sectors as f64,
+                );
+                points.push([radius * theta.cos(), radius * theta.sin(), 0.0]);
+            }
+        }
+        let at = |r: usize, s: usize| {
+            if r == 0 {
+                0
+            } else {
+                1 + (r - 1) * sectors + s % sectors
+            }
+        };
+        let mut faces = Vec::new();
+        for s in 0..sectors {
+            faces.push([0, at(1, s), at(1, s + 1)]);
+        }
+        for r in 1..rings {
+            for s in 0..sectors {
+                faces.push([at(r, s), at(r + 1, s), at(r + 1, s + 1)]);
+                faces.push([at(r, s), at(r + 1, s + 1), at(r, s + 1)]);
+            }
+        }
+        let mesh = TriMesh::new(points.clone(), faces).unwrap();
+        let flat = flatten_to_disk(&mesh).unwrap();
+        assert_eq!(flat.centre, 0);
+        // Up to a rotation: compare moduli.
+        let worst = points
+            .iter()
+            .zip(&flat.uv)
+            .map(|(p, z)| (p[0].hypot(p[1]) - z.norm()).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 2e-2, "radius error {worst}");
+        assert!(flat.quality.mean_abs_mu < 5e-3, "{:?}", flat.quality);
+        assert_eq!(flat.repair, FlatteningRepair::default());
     }
 }

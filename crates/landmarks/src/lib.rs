@@ -16,7 +16,9 @@ mod flatten;
 mod matching;
 
 pub use curves::{check_curves, target_positions, trace_curve, Curve};
-pub use disk::{cut_to_disk, Patch};
+pub use disk::{cut_to_disk, Patch, Trimmed};
 pub use error::LandmarkError;
-pub use flatten::{flatten_to_disk, Flattening};
-pub use matching::{match_landmarks, Matching};
+pub use flatten::{
+    flatten_to_disk, Flattening, FlatteningRepair, FLATTENING_MAX_ABS_MU, MIN_JACOBIAN_RATIO,
+};
+pub use matching::{match_landmarks, Matching, MATCHING_MAX_ABS_MU};

@@ -1,30 +1,44 @@
-//! Harmonic landmark matching on a region of the patch, with quasi-conformal fold repair
-//! (`shared/math/bhf.md` §7; Lam & Lui 2014).
+//! Landmark matching on a region of the patch: quasi-conformal landmark registration
+//! (Lam & Lui 2014) on the region, with a continuation on the targets when it does not settle
+//! (`docs/method.md`, "Landmark matching").
+//!
+//! From the flattening, the first map is the quasi-harmonic one: the linear Beltrami solution
+//! with the flattening's own μ (the surface's conformal structure), the region's boundary
+//! kept and every landmark vertex on its target. Where that folds or nearly folds a face, the
+//! map is rebuilt with its μ truncated below [`MATCHING_MAX_ABS_MU`], under the same values,
+//! until no face is left above the cap. When the rebuilds do not settle, the targets are
+//! approached in stages (a fraction of the way from where the landmarks are, each stage
+//! settled by the same rebuilds from the last stage's μ), halving a stage that does not settle.
 
 use crate::LandmarkError;
-use bhf_mesh::{
-    beltrami_coefficients, cotan_weights, count_flipped, DirichletSolver, LinearBeltramiSolver,
-    TriMesh, C64,
-};
+use bhf_mesh::{differentials, map_quality, LinearBeltramiSolver, TriMesh, C64};
 
 /// A local landmark-matching map on a region.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Matching {
     /// Values on every patch vertex, `V`: the solved map in the region, `start` elsewhere.
     pub map: Vec<C64>,
-    /// Linear Beltrami re-solves it took to remove every fold.
-    pub repair_rounds: usize,
+    /// Linear Beltrami solves it took (1: the quasi-harmonic map was fold-free at once).
+    pub solves: usize,
+    /// Stages of the continuation on the targets (1: the targets were reached in one).
+    pub stages: usize,
 }
 
-/// Repair rounds before giving up.
-const MAX_REPAIR_ROUNDS: usize = 30;
-/// Folded or nearly folded faces get their |μ| clamped to this.
-const MAX_ABS_MU: f64 = 0.9;
+/// No face of a landmark map gets a larger `|μ|` (against the surface).
+pub const MATCHING_MAX_ABS_MU: f64 = 0.9;
+/// Truncated coefficients get this fraction of the cap, so that the rebuilt map lands under it.
+const TRUNCATION: f64 = 0.98;
+/// Rebuilds one stage may take before it counts as unsettled.
+const REBUILDS_PER_STAGE: usize = 30;
+/// The continuation gives up when a stage would have to be shorter than this.
+const SMALLEST_STAGE: f64 = 1.0 / 1024.0;
 
-/// The map on the faces flagged `region` (`F`) that keeps `start` (`V`) on the region's
-/// boundary, sends each landmark vertex `(v, target)` to its target and is harmonic (cotangent
-/// weights of the surface) elsewhere; folds are then repaired by clamping `|μ|` below 1 and
-/// re-solving the linear Beltrami system under the same Dirichlet values, until none is left.
+/// The map on the faces flagged `region` (`F`) that keeps `start` (`V`, a diffeomorphism of
+/// the region with `|μ|` below [`MATCHING_MAX_ABS_MU`]) on the region's boundary, sends each
+/// landmark vertex `(v, target)` exactly to its target, and has no face folded or above the
+/// cap, by the rebuilds and stages of the module doc.
+/// Errors: a landmark off the region's interior, a region that is no manifold mesh, targets
+/// that cannot be reached under the cap (the landmark farthest from its target is named).
 pub fn match_landmarks(
     mesh: &TriMesh,
     start: &[C64],
@@ -37,43 +51,47 @@ pub fn match_landmarks(
         local[v] = i;
     }
     let mut fixed = sub.topology().boundary_vertex_mask();
-    let mut values: Vec<C64> = original.iter().map(|&v| start[v]).collect();
+    let mut goals = Vec::with_capacity(landmarks.len());
     for &(v, target) in landmarks {
         let i = local[v];
-        if i == usize::MAX {
-            return Err(LandmarkError::OnBoundary(
-                format!("landmark vertex {v} (outside the region)"),
-                v,
-            ));
+        if i == usize::MAX || fixed[i] {
+            return Err(LandmarkError::LandmarkOffRegion(v));
         }
         fixed[i] = true;
-        values[i] = target;
+        goals.push((i, target));
     }
-    let edges: Vec<(usize, usize, f64)> = sub
-        .topology()
-        .edges()
-        .iter()
-        .zip(cotan_weights(&sub))
-        .map(|(&[a, b], w)| (a, b, w))
-        .collect();
-    let mut f = DirichletSolver::new(&edges, &fixed)?.solve(&values);
-    let mut rounds = 0;
-    while count_flipped(&sub, &f) > 0 {
-        if rounds == MAX_REPAIR_ROUNDS {
-            return Err(LandmarkError::Folded(count_flipped(&sub, &f), rounds));
+    let mut f: Vec<C64> = original.iter().map(|&v| start[v]).collect();
+    let mut solver = LinearBeltramiSolver::new(&sub, &coefficients(&sub, &f), &fixed)?;
+    let (mut reached, mut stage, mut solves, mut stages) = (0.0f64, 1.0f64, 0, 0);
+    while reached < 1.0 {
+        let goal = (reached + stage).min(1.0);
+        let mut values = f.clone();
+        for &(i, target) in &goals {
+            // At the end, the targets themselves, bit for bit.
+            values[i] = if goal == 1.0 {
+                target
+            } else {
+                f[i] + (goal - reached) / (1.0 - reached) * (target - f[i])
+            };
         }
-        let mu: Vec<C64> = beltrami_coefficients(&sub, &f)
-            .into_iter()
-            .map(|m| {
-                if m.norm() > MAX_ABS_MU || !m.norm().is_finite() {
-                    clamp(m)
-                } else {
-                    m
-                }
-            })
-            .collect();
-        f = LinearBeltramiSolver::new(&sub, &mu, &fixed)?.solve(&values);
-        rounds += 1;
+        match settle(&sub, &mut solver, &values, &mut solves)? {
+            Some(settled) => {
+                f = settled;
+                reached = goal;
+                stages += 1;
+                stage *= 2.0;
+            }
+            None if stage > SMALLEST_STAGE => stage *= 0.5,
+            None => {
+                let (vertex, distance) = farthest_from_target(&f, &goals);
+                return Err(LandmarkError::Unreachable {
+                    vertex: original[vertex],
+                    distance,
+                    solves,
+                    max_abs_mu: MATCHING_MAX_ABS_MU,
+                });
+            }
+        }
     }
     let mut map = start.to_vec();
     for (i, &v) in original.iter().enumerate() {
@@ -81,16 +99,59 @@ pub fn match_landmarks(
     }
     Ok(Matching {
         map,
-        repair_rounds: rounds,
+        solves,
+        stages,
     })
 }
 
-fn clamp(m: C64) -> C64 {
-    if m.norm().is_finite() && m.norm() > 0.0 {
-        m * (MAX_ABS_MU / m.norm())
-    } else {
-        C64::new(0.0, 0.0)
+/// The linear Beltrami solution with `solver`'s coefficient and `values` at the fixed
+/// vertices, rebuilt with its own μ truncated below the cap until no face is folded or above
+/// it; `None` if [`REBUILDS_PER_STAGE`] rebuilds do not get there.
+fn settle(
+    sub: &TriMesh,
+    solver: &mut LinearBeltramiSolver,
+    values: &[C64],
+    solves: &mut usize,
+) -> Result<Option<Vec<C64>>, LandmarkError> {
+    let mut f = solver.solve(values);
+    *solves += 1;
+    for _ in 0..REBUILDS_PER_STAGE {
+        let q = map_quality(sub, &f);
+        if q.flipped_faces == 0 && q.max_abs_mu <= MATCHING_MAX_ABS_MU {
+            return Ok(Some(f));
+        }
+        let mu: Vec<C64> = coefficients(sub, &f).into_iter().map(truncated).collect();
+        *solver = solver.with_mu(sub, &mu)?;
+        f = solver.solve(values);
+        *solves += 1;
     }
+    let q = map_quality(sub, &f);
+    Ok((q.flipped_faces == 0 && q.max_abs_mu <= MATCHING_MAX_ABS_MU).then_some(f))
+}
+
+fn coefficients(sub: &TriMesh, f: &[C64]) -> Vec<C64> {
+    differentials(sub, f).iter().map(|d| d.mu()).collect()
+}
+
+/// `μ` with its modulus cut to [`TRUNCATION`] × the cap (0 where it is not finite).
+fn truncated(mu: C64) -> C64 {
+    let (r, cap) = (mu.norm(), TRUNCATION * MATCHING_MAX_ABS_MU);
+    if !r.is_finite() {
+        C64::new(0.0, 0.0)
+    } else if r > cap {
+        mu * (cap / r)
+    } else {
+        mu
+    }
+}
+
+/// The landmark (its region id) farthest from its target, and that distance.
+fn farthest_from_target(f: &[C64], goals: &[(usize, C64)]) -> (usize, f64) {
+    goals
+        .iter()
+        .map(|&(i, target)| (i, (f[i] - target).norm()))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap_or((0, 0.0))
 }
 
 /// The region's faces as a mesh of their own, and each of its vertices' patch id.
@@ -115,34 +176,77 @@ fn submesh(mesh: &TriMesh, region: &[bool]) -> Result<(TriMesh, Vec<usize>), Lan
 mod tests {
     use super::*;
     use crate::{target_positions, trace_curve};
-    use bhf_mesh::grid;
+    use bhf_mesh::{grid, map_quality};
+
+    fn arc_landmarks(mesh: &TriMesh, height: f64) -> Vec<(usize, C64)> {
+        let flat = vec![0.0; mesh.num_vertices()];
+        let v = |x: f64, y: f64| mesh.nearest_vertex(C64::new(x, y));
+        let curve = trace_curve(mesh, &flat, v(-0.4, -0.1), v(0.4, 0.1), "c").unwrap();
+        let arc: Vec<C64> = (0..=16)
+            .map(|k| {
+                let s = -0.4 + 0.8 * k as f64 / 16.0;
+                C64::new(s, height * (1.0 - (s / 0.4).powi(2)))
+            })
+            .collect();
+        let targets = target_positions(mesh, &curve, &arc);
+        curve.vertices.iter().copied().zip(targets).collect()
+    }
+
+    fn disk_region(mesh: &TriMesh, radius: f64) -> Vec<bool> {
+        (0..mesh.num_faces())
+            .map(|t| (mesh.source_triangle(t).iter().sum::<C64>() / 3.0).norm() < radius)
+            .collect()
+    }
 
     #[test]
     fn landmarks_reach_their_targets_the_boundary_stays_and_nothing_folds() {
         let mesh = grid(24);
         let start = mesh.source_points();
-        let flat = vec![0.0; mesh.num_vertices()];
-        let v = |x: f64, y: f64| mesh.nearest_vertex(C64::new(x, y));
-        let curve = trace_curve(&mesh, &flat, v(-0.4, -0.1), v(0.4, 0.1), "c").unwrap();
-        // Bend the curve into an arc above it: large enough that plain harmonic maps can fold.
-        let arc: Vec<C64> = (0..=16)
-            .map(|k| {
-                let s = -0.4 + 0.8 * k as f64 / 16.0;
-                C64::new(s, 0.35 * (1.0 - (s / 0.4).powi(2)))
-            })
-            .collect();
-        let targets = target_positions(&mesh, &curve, &arc);
-        let landmarks: Vec<(usize, C64)> = curve.vertices.iter().copied().zip(targets).collect();
-        let region: Vec<bool> = (0..mesh.num_faces())
-            .map(|t| (mesh.source_triangle(t).iter().sum::<C64>() / 3.0).norm() < 0.8)
-            .collect();
+        // Bend the curve into an arc above it: large enough that plain harmonic maps fold.
+        let landmarks = arc_landmarks(&mesh, 0.35);
+        let region = disk_region(&mesh, 0.8);
         let result = match_landmarks(&mesh, &start, &region, &landmarks).unwrap();
         for &(v, target) in &landmarks {
             assert_eq!(result.map[v], target);
         }
-        assert_eq!(count_flipped(&mesh, &result.map), 0);
+        let q = map_quality(&mesh, &result.map);
+        assert_eq!(q.flipped_faces, 0);
+        assert!(q.max_abs_mu <= MATCHING_MAX_ABS_MU, "{q:?}");
+        assert!(result.solves > 1, "this arc needs rebuilds");
         // Outside the region the start map is kept.
         assert_eq!(result.map[0], start[0]);
-        eprintln!("repair rounds: {}", result.repair_rounds);
+    }
+
+    #[test]
+    fn a_small_displacement_is_one_quasi_harmonic_step() {
+        let mesh = grid(24);
+        let start = mesh.source_points();
+        let landmarks = arc_landmarks(&mesh, 0.02);
+        let result = match_landmarks(&mesh, &start, &disk_region(&mesh, 0.8), &landmarks).unwrap();
+        assert_eq!((result.solves, result.stages), (1, 1));
+        assert_eq!(map_quality(&mesh, &result.map).flipped_faces, 0);
+    }
+
+    #[test]
+    fn targets_outside_the_region_are_unreachable_and_named() {
+        let mesh = grid(16);
+        let start = mesh.source_points();
+        let v = mesh.nearest_vertex(C64::new(0.0, 0.0));
+        // Pushing one vertex beyond the region's boundary would have to fold it.
+        let landmarks = [(v, C64::new(0.9, 0.0))];
+        let err = match_landmarks(&mesh, &start, &disk_region(&mesh, 0.5), &landmarks).unwrap_err();
+        assert!(
+            matches!(err, LandmarkError::Unreachable { vertex, .. } if vertex == v),
+            "{err}"
+        );
+        let edge = mesh.nearest_vertex(C64::new(0.5, 0.0));
+        let err = match_landmarks(
+            &mesh,
+            &start,
+            &disk_region(&mesh, 0.5),
+            &[(edge, C64::new(0.4, 0.0))],
+        )
+        .unwrap_err();
+        assert_eq!(err, LandmarkError::LandmarkOffRegion(edge));
     }
 }

@@ -50,6 +50,14 @@ impl LinearBeltramiSolver {
         })
     }
 
+    /// The solver of the same mesh and fixed vertices for another coefficient `mu` (`F`):
+    /// only the numeric factorization is redone.
+    pub fn with_mu(&self, mesh: &TriMesh, mu: &[C64]) -> Result<Self, DirichletError> {
+        Ok(Self {
+            solver: self.solver.reweighted(&beltrami_weights(mesh, mu))?,
+        })
+    }
+
     /// The map: `values` on the fixed vertices (`V`, others ignored), solved elsewhere.
     pub fn solve(&self, values: &[C64]) -> Vec<C64> {
         self.solver.solve(values)

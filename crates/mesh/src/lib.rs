@@ -39,8 +39,8 @@ pub use laplacian::{cotan_weights, dual_edges};
 pub use lbs::{beltrami_weights, LinearBeltramiSolver};
 pub use mesh::TriMesh;
 pub use plmap::{
-    beltrami_coefficients, count_flipped, differential, differentials, jacobians, map_quality,
-    Differential, MapQuality,
+    beltrami_coefficients, count_flipped, differential, differentials, distortion_threshold,
+    first_reach, jacobians, map_quality, Differential, MapQuality,
 };
 pub use subdivide::{subdivide_midpoints, Subdivided};
 pub use topology::Topology;

@@ -1,17 +1,30 @@
-//! Placing the local maps into the global disk and BHF-inpainting the gaps between them.
+//! Placing the local maps into the global disk and BHF-inpainting the band between each and
+//! the flattening around it.
+//!
+//! Every local solution keeps the flattening's values on its region's edge, so the placed maps
+//! and the flattening elsewhere already make one continuous, fold-free map. What the placement
+//! leaves is a seam: the local map's μ (against the surface) meets the flattening's at the
+//! region's edge. In each region's band (its vertices away from the curves) the map is
+//! re-made by Algorithm 1 on the surface itself: μ known on the core around the curves (the
+//! local solution's) and outside the region (the flattening's), filled across the band by
+//! vectorial TV, and a map with that μ rebuilt by the exact BHF with the known values kept.
+//! Outside the regions the map is the flattening: exactly as conformal to the anatomy.
 
-use crate::LocalSolution;
-use bhf_inpaint::{inpaint, InpaintError, InpaintOptions, Inpainting};
+use crate::{LocalSolution, Plan};
+use bhf_inpaint::{inpaint_from, InpaintError, InpaintOptions, Inpainting};
 use bhf_mesh::{MeshError, TriMesh, C64};
+use rayon::prelude::*;
 use thiserror::Error;
 
 /// Why the local maps cannot be joined.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum StitchError {
-    #[error("the disk map is not a valid planar domain: {0}")]
-    Domain(#[from] MeshError),
-    #[error("inpainting the gaps failed: {0}")]
-    Inpaint(#[from] InpaintError),
+    #[error("the band of subproblem {0} is not a valid mesh: {1}")]
+    Band(usize, MeshError),
+    #[error("inpainting the band of subproblem {0} failed: {1}")]
+    Inpaint(usize, InpaintError),
+    #[error("subproblem {0} has no solution")]
+    MissingSolution(usize),
 }
 
 /// The global map and how it was made.
@@ -19,49 +32,155 @@ pub enum StitchError {
 pub struct Assembly {
     /// The global map on every patch vertex, `V`.
     pub map: Vec<C64>,
-    /// Per vertex, the subproblem whose region holds it (`None` in the gaps).
+    /// Per vertex, the subproblem whose region holds it (`None` outside every region).
     pub subproblem: Vec<Option<usize>>,
-    /// The inpainting of the gaps (`None` when the regions cover everything).
-    pub inpainting: Option<Inpainting>,
+    /// Per subproblem, the inpainting of its band (`None` when it has no band).
+    pub bands: Vec<Option<BandInpainting>>,
 }
 
-/// The disk map `uv` (`V`) of `patch_faces` (`F × 3`) with each local solution placed on its
-/// region; the other vertices, except the disk's boundary, are unknown and inpainted by
-/// Algorithm 1 on the disk as the domain.
+/// The inpainting of one band, on its own submesh.
+#[derive(Debug, Clone)]
+pub struct BandInpainting {
+    /// Vertices and faces of the submesh it ran on.
+    pub vertices: usize,
+    pub faces: usize,
+    pub inpainting: Inpainting,
+}
+
+/// The flattening `uv` (`V`) of the patch `mesh` with each local solution placed on its
+/// region and each region's band inpainted (module doc); bands are independent and run in
+/// parallel. `solutions` in plan order.
 pub fn assemble(
+    mesh: &TriMesh,
     uv: &[C64],
-    patch_faces: &[[usize; 3]],
+    plan: &Plan,
     solutions: &[LocalSolution],
     options: &InpaintOptions,
-    progress: impl FnMut(&bhf_inpaint::InpaintRecord),
 ) -> Result<Assembly, StitchError> {
-    let disk = TriMesh::new(
-        uv.iter().map(|z| [z.re, z.im, 0.0]).collect(),
-        patch_faces.to_vec(),
-    )?;
-    let mut f0 = uv.to_vec();
+    let mut placed = uv.to_vec();
     let mut subproblem = vec![None; uv.len()];
-    for solution in solutions {
+    for (s, sub) in plan.subproblems.iter().enumerate() {
+        let solution = solutions
+            .get(s)
+            .filter(|sol| sol.id == sub.id)
+            .ok_or(StitchError::MissingSolution(sub.id))?;
         for &(v, [x, y]) in &solution.values {
-            f0[v] = C64::new(x, y);
-            subproblem[v] = Some(solution.id);
+            placed[v] = C64::new(x, y);
+            subproblem[v] = Some(sub.id);
         }
     }
-    let boundary = disk.topology().boundary_vertex_mask();
-    let unknown: Vec<bool> = (0..uv.len())
-        .map(|v| subproblem[v].is_none() && !boundary[v])
+    let bands: Vec<Option<(Band, Inpainting)>> = plan
+        .subproblems
+        .par_iter()
+        .map(|sub| {
+            if sub.band_vertices.is_empty() {
+                return Ok(None);
+            }
+            let band =
+                Band::new(mesh, &sub.band_vertices).map_err(|e| StitchError::Band(sub.id, e))?;
+            let f0: Vec<C64> = band.vertices.iter().map(|&v| placed[v]).collect();
+            let result = inpaint_from(&band.mesh, &f0, &band.unknown, &f0, options, |_| {})
+                .map_err(|e| StitchError::Inpaint(sub.id, e))?;
+            Ok(Some((band, result)))
+        })
+        .collect::<Result<_, StitchError>>()?;
+    let mut map = placed;
+    let bands = bands
+        .into_iter()
+        .map(|band| {
+            band.map(|(band, inpainting)| {
+                for (i, &v) in band.vertices.iter().enumerate() {
+                    if band.unknown[i] {
+                        map[v] = inpainting.map[i];
+                    }
+                }
+                BandInpainting {
+                    vertices: band.mesh.num_vertices(),
+                    faces: band.mesh.num_faces(),
+                    inpainting,
+                }
+            })
+        })
         .collect();
-    if !unknown.iter().any(|&u| u) {
-        return Ok(Assembly {
-            map: f0,
-            subproblem,
-            inpainting: None,
-        });
-    }
-    let result = inpaint(&disk, &f0, &unknown, options, progress)?;
     Ok(Assembly {
-        map: result.map.clone(),
+        map,
         subproblem,
-        inpainting: Some(result),
+        bands,
     })
+}
+
+/// A band and the faces around it, as a mesh of its own, with the band unknown.
+struct Band {
+    mesh: TriMesh,
+    /// Patch id of each submesh vertex.
+    vertices: Vec<usize>,
+    /// Per submesh vertex: in the band.
+    unknown: Vec<bool>,
+}
+
+impl Band {
+    /// The faces touching a band vertex and one ring of faces around them: known μ on both
+    /// sides of the band (the local solution's inside, the flattening's outside) for the fill,
+    /// known values all around for the flow. Ring faces at a vertex where the ring would touch
+    /// itself are left out.
+    fn new(mesh: &TriMesh, band: &[usize]) -> Result<Self, MeshError> {
+        let mut unknown_vertex = vec![false; mesh.num_vertices()];
+        for &v in band {
+            unknown_vertex[v] = true;
+        }
+        let touches = |t: usize, flags: &[bool]| mesh.faces()[t].iter().any(|&v| flags[v]);
+        let mut near = vec![false; mesh.num_vertices()];
+        let mut is_core = vec![false; mesh.num_faces()];
+        for t in (0..mesh.num_faces()).filter(|&t| touches(t, &unknown_vertex)) {
+            is_core[t] = true;
+            for &v in &mesh.faces()[t] {
+                near[v] = true;
+            }
+        }
+        let mut faces: Vec<usize> = (0..mesh.num_faces())
+            .filter(|&t| touches(t, &near))
+            .collect();
+        loop {
+            let (sub, vertices) = submesh(mesh, &faces);
+            match sub {
+                Err(MeshError::NonManifoldVertex(v)) => {
+                    let pinch = vertices[v];
+                    let before = faces.len();
+                    faces.retain(|&t| is_core[t] || !mesh.faces()[t].contains(&pinch));
+                    if faces.len() == before {
+                        return Err(MeshError::NonManifoldVertex(pinch));
+                    }
+                }
+                Err(e) => return Err(e),
+                Ok(sub) => {
+                    let unknown = vertices.iter().map(|&v| unknown_vertex[v]).collect();
+                    return Ok(Self {
+                        mesh: sub,
+                        vertices,
+                        unknown,
+                    });
+                }
+            }
+        }
+    }
+}
+
+/// The faces `faces` of `mesh` as a mesh of their own, and the patch id of its vertices.
+fn submesh(mesh: &TriMesh, faces: &[usize]) -> (Result<TriMesh, MeshError>, Vec<usize>) {
+    let mut local = vec![usize::MAX; mesh.num_vertices()];
+    let mut vertices = Vec::new();
+    let sub_faces: Vec<[usize; 3]> = faces
+        .iter()
+        .map(|&t| {
+            mesh.faces()[t].map(|v| {
+                if local[v] == usize::MAX {
+                    local[v] = vertices.len();
+                    vertices.push(v);
+                }
+                local[v]
+            })
+        })
+        .collect();
+    let positions = vertices.iter().map(|&v| mesh.positions()[v]).collect();
+    (TriMesh::new(positions, sub_faces), vertices)
 }

@@ -15,6 +15,6 @@ pub mod codec;
 mod plan;
 mod unit;
 
-pub use assemble::{assemble, Assembly, StitchError};
-pub use plan::{plan, Plan, PlanError, Subproblem};
-pub use unit::{solve_unit, solve_units, LocalSolution, Unit};
+pub use assemble::{assemble, Assembly, BandInpainting, StitchError};
+pub use plan::{plan, Plan, PlanError, Subproblem, CORE_FRACTION};
+pub use unit::{solve_unit, solve_units, LocalSolution, Unit, UnitCurve, UnitError};

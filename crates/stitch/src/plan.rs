@@ -2,6 +2,8 @@
 
 use bhf_landmarks::Curve;
 use bhf_mesh::{TriMesh, C64};
+use rstar::primitives::GeomWithData;
+use rstar::RTree;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -18,8 +20,10 @@ pub enum PlanError {
         index: usize,
         count: usize,
     },
-    #[error("the regions of subproblems {0} and {1} overlap at face {2}: lower the region radius or group the curves together")]
-    OverlappingRegions(usize, usize, usize),
+    #[error("curve {0} has a vertex on the edge of its subproblem's region (curve {1}, of another group, is as near): group the two curves together or lower the region radius")]
+    CurveOnRegionEdge(String, String),
+    #[error("the region radius must be a positive number, not {0}")]
+    BadRadius(f64),
     #[error("there are no landmark curves")]
     NoCurves,
 }
@@ -30,8 +34,12 @@ pub struct Subproblem {
     pub id: usize,
     /// Indices into the curve list.
     pub curves: Vec<usize>,
-    /// Faces of the patch the subproblem solves on.
+    /// Faces of the patch the subproblem solves on; together a manifold mesh with every
+    /// landmark vertex inside.
     pub region_faces: Vec<usize>,
+    /// Vertices inside the region but farther than the core radius from its curves: the gap
+    /// between the local solution and the flattening, BHF-inpainted at assembly.
+    pub band_vertices: Vec<usize>,
 }
 
 /// The split of the landmark problem.
@@ -40,11 +48,16 @@ pub struct Plan {
     pub subproblems: Vec<Subproblem>,
 }
 
+/// How far a subproblem's local solution is kept as it is: this fraction of the region radius
+/// from its curves. Between there and the region's edge the map is inpainted.
+pub const CORE_FRACTION: f64 = 0.5;
+
 /// Groups `curves` (as given by `groups`, curve indices per group, or else by proximity in
 /// the disk: curves closer than `2 · radius` share a subproblem) and gives each group the
-/// faces with a vertex within `radius` (disk distance) of one of its curves' vertices.
-/// `uv`: disk position of every patch vertex. Regions of different subproblems must not
-/// overlap.
+/// faces that have a vertex within `radius` (disk distance) of its curves and no nearer
+/// vertex of another group's; regions that would touch themselves at a vertex get the faces
+/// around it, or lose the smaller fans there. `mesh`: the patch; `uv`: disk position of every
+/// vertex.
 pub fn plan(
     mesh: &TriMesh,
     uv: &[C64],
@@ -55,35 +68,254 @@ pub fn plan(
     if curves.is_empty() {
         return Err(PlanError::NoCurves);
     }
+    if !(radius > 0.0 && radius.is_finite()) {
+        return Err(PlanError::BadRadius(radius));
+    }
     let groups = match groups {
         Some(g) => check_groups(curves, g)?,
         None => group_by_proximity(uv, curves, 2.0 * radius),
     };
-    let mut owner: Vec<Option<usize>> = vec![None; mesh.num_faces()];
-    let mut subproblems = Vec::new();
-    for (id, group) in groups.into_iter().enumerate() {
-        let points: Vec<C64> = group
+    let nearest = NearestCurve::new(uv, curves, &groups);
+    let owner: Vec<Option<usize>> = (0..mesh.num_faces())
+        .map(|t| {
+            mesh.faces()[t]
+                .iter()
+                .map(|&v| nearest.at(uv[v]))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .filter(|&(_, d)| d < radius)
+                .map(|(g, _)| g)
+        })
+        .collect();
+    let mut owner = owner;
+    let stars = vertex_stars(mesh);
+    let on_boundary = mesh.topology().boundary_vertex_mask();
+    groups
+        .into_iter()
+        .enumerate()
+        .map(|(id, group)| {
+            let region_faces = manifold_region(mesh, &stars, &mut owner, id);
+            let mut inside = vec![false; mesh.num_faces()];
+            for &t in &region_faces {
+                inside[t] = true;
+            }
+            check_inside(&stars, uv, curves, id, &group, &inside, &nearest)?;
+            let band_vertices = band(&stars, &on_boundary, uv, &inside, &nearest, id, radius);
+            Ok(Subproblem {
+                id,
+                curves: group,
+                region_faces,
+                band_vertices,
+            })
+        })
+        .collect::<Result<_, _>>()
+        .map(|subproblems| Plan { subproblems })
+}
+
+/// The curve vertices of every group in an R-tree: the group and distance of the nearest.
+struct NearestCurve {
+    tree: RTree<GeomWithData<[f64; 2], (usize, usize)>>,
+}
+
+impl NearestCurve {
+    fn new(uv: &[C64], curves: &[Curve], groups: &[Vec<usize>]) -> Self {
+        let points = groups
             .iter()
-            .flat_map(|&c| curves[c].vertices.iter().map(|&v| uv[v]))
+            .enumerate()
+            .flat_map(|(g, group)| {
+                group.iter().flat_map(move |&c| {
+                    curves[c]
+                        .vertices
+                        .iter()
+                        .map(move |&v| GeomWithData::new([uv[v].re, uv[v].im], (g, c)))
+                })
+            })
             .collect();
-        let near = |v: usize| points.iter().any(|p| (uv[v] - p).norm() < radius);
-        let mut region_faces = Vec::new();
-        for (t, face) in mesh.faces().iter().enumerate() {
-            if face.iter().any(|&v| near(v)) {
-                if let Some(other) = owner[t] {
-                    return Err(PlanError::OverlappingRegions(other, id, t));
+        Self {
+            tree: RTree::bulk_load(points),
+        }
+    }
+
+    /// The group of the curve vertex nearest to `z`, and its distance.
+    fn at(&self, z: C64) -> (usize, f64) {
+        self.tree
+            .nearest_neighbor_iter_with_distance_2([z.re, z.im])
+            .next()
+            .map(|(p, d2)| (p.data.0, d2.sqrt()))
+            .expect("curves have vertices")
+    }
+
+    /// The curve of another group than `g` nearest to `z`.
+    fn nearest_of_other_group(&self, z: C64, g: usize) -> Option<usize> {
+        self.tree
+            .nearest_neighbor_iter([z.re, z.im])
+            .find(|p| p.data.0 != g)
+            .map(|p| p.data.1)
+    }
+
+    /// Distance from `z` to the nearest vertex of group `g`'s curves.
+    fn to_group(&self, z: C64, g: usize) -> f64 {
+        self.tree
+            .nearest_neighbor_iter_with_distance_2([z.re, z.im])
+            .find(|(p, _)| p.data.0 == g)
+            .map_or(f64::INFINITY, |(_, d2)| d2.sqrt())
+    }
+}
+
+/// Group `id`'s faces, made a manifold: at a vertex where they form several fans, the faces
+/// around it that no group owns join the region; if that is not enough, the fans other than
+/// the largest leave it. `owner` is updated.
+fn manifold_region(
+    mesh: &TriMesh,
+    stars: &[Vec<usize>],
+    owner: &mut [Option<usize>],
+    id: usize,
+) -> Vec<usize> {
+    for _ in 0..2 * mesh.num_faces() {
+        let faces: Vec<usize> = (0..owner.len()).filter(|&t| owner[t] == Some(id)).collect();
+        let Some(v) = first_pinched(mesh, &faces) else {
+            return faces;
+        };
+        let free: Vec<usize> = stars[v]
+            .iter()
+            .copied()
+            .filter(|&t| owner[t].is_none())
+            .collect();
+        let mut filled = owner.to_vec();
+        for &t in &free {
+            filled[t] = Some(id);
+        }
+        let region: Vec<usize> = (0..filled.len())
+            .filter(|&t| filled[t] == Some(id))
+            .collect();
+        if !free.is_empty() && !is_pinched(mesh, &region, v) {
+            owner.copy_from_slice(&filled);
+            continue;
+        }
+        let mine: Vec<usize> = stars[v]
+            .iter()
+            .copied()
+            .filter(|&t| owner[t] == Some(id))
+            .collect();
+        let fans = fans_at(mesh, &mine, v);
+        let largest = fans.iter().map(Vec::len).max().unwrap_or(0);
+        let keep = fans.iter().position(|f| f.len() == largest).unwrap_or(0);
+        for (k, fan) in fans.iter().enumerate() {
+            if k != keep {
+                for &t in fan {
+                    owner[t] = None;
                 }
-                owner[t] = Some(id);
-                region_faces.push(t);
             }
         }
-        subproblems.push(Subproblem {
-            id,
-            curves: group,
-            region_faces,
-        });
     }
-    Ok(Plan { subproblems })
+    unreachable!("every round removes or adds faces around a pinched vertex")
+}
+
+/// Faces around each vertex.
+fn vertex_stars(mesh: &TriMesh) -> Vec<Vec<usize>> {
+    let mut stars = vec![Vec::new(); mesh.num_vertices()];
+    for (t, f) in mesh.faces().iter().enumerate() {
+        for &v in f {
+            stars[v].push(t);
+        }
+    }
+    stars
+}
+
+/// A vertex where the faces `region` meet in more than one fan, if any.
+fn first_pinched(mesh: &TriMesh, region: &[usize]) -> Option<usize> {
+    let mut around = vec![Vec::new(); mesh.num_vertices()];
+    for &t in region {
+        for &v in &mesh.faces()[t] {
+            around[v].push(t);
+        }
+    }
+    (0..mesh.num_vertices())
+        .find(|&v| around[v].len() > 1 && fans_at(mesh, &around[v], v).len() > 1)
+}
+
+fn is_pinched(mesh: &TriMesh, region: &[usize], v: usize) -> bool {
+    let around: Vec<usize> = region
+        .iter()
+        .copied()
+        .filter(|&t| mesh.faces()[t].contains(&v))
+        .collect();
+    fans_at(mesh, &around, v).len() > 1
+}
+
+/// The faces `around` (all containing `v`) split into fans: runs joined across edges at `v`.
+fn fans_at(mesh: &TriMesh, around: &[usize], v: usize) -> Vec<Vec<usize>> {
+    let others = |t: usize| {
+        let f = mesh.faces()[t];
+        let k = f.iter().position(|&u| u == v).expect("the face holds v");
+        [f[(k + 1) % 3], f[(k + 2) % 3]]
+    };
+    let mut fan_of = vec![usize::MAX; around.len()];
+    let mut fans: Vec<Vec<usize>> = Vec::new();
+    for start in 0..around.len() {
+        if fan_of[start] != usize::MAX {
+            continue;
+        }
+        let id = fans.len();
+        let mut stack = vec![start];
+        fan_of[start] = id;
+        let mut members = Vec::new();
+        while let Some(i) = stack.pop() {
+            members.push(around[i]);
+            let [a, b] = others(around[i]);
+            for j in 0..around.len() {
+                let [c, d] = others(around[j]);
+                if fan_of[j] == usize::MAX && (a == d || b == c || a == c || b == d) {
+                    fan_of[j] = id;
+                    stack.push(j);
+                }
+            }
+        }
+        fans.push(members);
+    }
+    fans
+}
+
+/// Every landmark vertex of group `id` must be inside `region_faces` (all its faces in it);
+/// the error names the curve and the other group's curve nearest to the offending vertex.
+fn check_inside(
+    stars: &[Vec<usize>],
+    uv: &[C64],
+    curves: &[Curve],
+    id: usize,
+    group: &[usize],
+    inside: &[bool],
+    nearest: &NearestCurve,
+) -> Result<(), PlanError> {
+    for &c in group {
+        if let Some(&v) = curves[c]
+            .vertices
+            .iter()
+            .find(|&&v| !stars[v].iter().all(|&t| inside[t]))
+        {
+            let rival = nearest
+                .nearest_of_other_group(uv[v], id)
+                .map_or_else(|| "none".into(), |r| curves[r].name.clone());
+            return Err(PlanError::CurveOnRegionEdge(curves[c].name.clone(), rival));
+        }
+    }
+    Ok(())
+}
+
+/// The region's inside vertices farther than [`CORE_FRACTION`] × `radius` from group `id`'s
+/// curves.
+fn band(
+    stars: &[Vec<usize>],
+    on_boundary: &[bool],
+    uv: &[C64],
+    inside: &[bool],
+    nearest: &NearestCurve,
+    id: usize,
+    radius: f64,
+) -> Vec<usize> {
+    (0..stars.len())
+        .filter(|&v| !on_boundary[v] && stars[v].iter().all(|&t| inside[t]))
+        .filter(|&v| nearest.to_group(uv[v], id) > CORE_FRACTION * radius)
+        .collect()
 }
 
 fn check_groups(curves: &[Curve], groups: &[Vec<usize>]) -> Result<Vec<Vec<usize>>, PlanError> {
@@ -166,8 +398,19 @@ mod tests {
         (mesh, curves)
     }
 
+    fn owners(mesh: &TriMesh, p: &Plan) -> Vec<Option<usize>> {
+        let mut owner = vec![None; mesh.num_faces()];
+        for s in &p.subproblems {
+            for &t in &s.region_faces {
+                assert_eq!(owner[t], None, "face {t} in two regions");
+                owner[t] = Some(s.id);
+            }
+        }
+        owner
+    }
+
     #[test]
-    fn proximity_groups_near_curves_and_regions_are_disjoint() {
+    fn proximity_groups_near_curves_into_disjoint_manifold_regions_with_bands() {
         let (mesh, curves) = setup();
         let uv = mesh.source_points();
         let p = plan(&mesh, &uv, &curves, None, 0.15).unwrap();
@@ -178,11 +421,96 @@ mod tests {
                 .collect::<Vec<_>>(),
             vec![vec![0, 1], vec![2]]
         );
-        assert!(p.subproblems.iter().all(|s| !s.region_faces.is_empty()));
+        owners(&mesh, &p);
+        for s in &p.subproblems {
+            let faces: Vec<[usize; 3]> = s.region_faces.iter().map(|&t| mesh.faces()[t]).collect();
+            assert_eq!(first_pinched(&mesh, &s.region_faces), None);
+            assert!(!faces.is_empty() && !s.band_vertices.is_empty());
+            // Band vertices are away from the curves, inside the region.
+            for &v in &s.band_vertices {
+                let d = s
+                    .curves
+                    .iter()
+                    .flat_map(|&c| curves[c].vertices.iter())
+                    .map(|&u| (uv[u] - uv[v]).norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(d > CORE_FRACTION * 0.15, "band vertex {v} at {d}");
+            }
+        }
     }
 
     #[test]
-    fn overlapping_groups_and_regions_are_errors() {
+    fn given_groups_close_together_split_their_faces_by_nearness() {
+        // Curves a and b, 0.2 apart, in separate groups with radius 0.15: the faces between
+        // go to the nearer curve, no face is in both regions, and each curve stays inside.
+        let (mesh, curves) = setup();
+        let uv = mesh.source_points();
+        let split = vec![vec![0], vec![1], vec![2]];
+        let p = plan(&mesh, &uv, &curves, Some(&split), 0.15).unwrap();
+        owners(&mesh, &p);
+        // Too close for their own regions: a vertex of `a` would sit on the edge of its region.
+        let touching = vec![
+            curves[0].clone(),
+            Curve {
+                name: "beside".into(),
+                vertices: curves[0].vertices.iter().map(|&v| v - 21).collect(),
+            },
+        ];
+        assert_eq!(
+            plan(&mesh, &uv, &touching, Some(&[vec![0], vec![1]]), 0.15).unwrap_err(),
+            PlanError::CurveOnRegionEdge("a".into(), "beside".into())
+        );
+    }
+
+    #[test]
+    fn a_region_that_would_touch_itself_at_a_vertex_is_mended() {
+        // With a radius under the grid step, a region is the union of its curve vertices'
+        // stars; those of (−0.4, 0) and (0, 0) share only the vertex (−0.2, 0).
+        let mesh = grid(10);
+        let uv = mesh.source_points();
+        let v = |x: f64, y: f64| mesh.nearest_vertex(C64::new(x, y));
+        let curves = vec![
+            Curve {
+                name: "p".into(),
+                vertices: vec![v(-0.6, 0.0), v(-0.4, 0.0)],
+            },
+            Curve {
+                name: "q".into(),
+                vertices: vec![v(0.0, 0.0), v(0.2, 0.0)],
+            },
+        ];
+        let groups = [vec![0, 1]];
+        let raw: Vec<usize> = (0..mesh.num_faces())
+            .filter(|&t| {
+                mesh.faces()[t]
+                    .iter()
+                    .any(|u| curves.iter().any(|c| c.vertices.contains(u)))
+            })
+            .collect();
+        assert_eq!(first_pinched(&mesh, &raw), Some(v(-0.2, 0.0)));
+        let p = plan(&mesh, &uv, &curves, Some(&groups), 0.1).unwrap();
+        let region = &p.subproblems[0].region_faces;
+        assert_eq!(first_pinched(&mesh, region), None);
+        assert!(
+            region.len() > raw.len(),
+            "the faces around the pinch joined"
+        );
+    }
+
+    #[test]
+    fn two_stars_that_share_one_vertex_are_two_fans_there() {
+        // On grid(4), the stars of (1,2) and (3,2) share only the vertex (2,2).
+        let mesh = grid(4);
+        let id = |i: usize, j: usize| 5 * j + i;
+        let (u, w) = (id(1, 2), id(3, 2));
+        let faces: Vec<usize> = (0..mesh.num_faces())
+            .filter(|&t| mesh.faces()[t].contains(&u) || mesh.faces()[t].contains(&w))
+            .collect();
+        assert_eq!(first_pinched(&mesh, &faces), Some(id(2, 2)));
+    }
+
+    #[test]
+    fn bad_groups_and_radii_are_errors() {
         let (mesh, curves) = setup();
         let uv = mesh.source_points();
         let groups = vec![vec![0, 1], vec![1, 2]];
@@ -190,11 +518,6 @@ mod tests {
             plan(&mesh, &uv, &curves, Some(&groups), 0.1).unwrap_err(),
             PlanError::OverlappingGroups("b".into(), 0, 1)
         );
-        let split = vec![vec![0], vec![1], vec![2]];
-        assert!(matches!(
-            plan(&mesh, &uv, &curves, Some(&split), 0.15),
-            Err(PlanError::OverlappingRegions(0, 1, _))
-        ));
         let missing = vec![vec![0, 1]];
         assert_eq!(
             plan(&mesh, &uv, &curves, Some(&missing), 0.1).unwrap_err(),
@@ -205,5 +528,15 @@ mod tests {
             plan(&mesh, &uv, &curves, Some(&out), 0.1),
             Err(PlanError::CurveOutOfRange { index: 7, .. })
         ));
+        for radius in [0.0, -1.0, f64::NAN] {
+            assert!(matches!(
+                plan(&mesh, &uv, &curves, None, radius),
+                Err(PlanError::BadRadius(_))
+            ));
+        }
+        assert_eq!(
+            plan(&mesh, &uv, &[], None, 0.1).unwrap_err(),
+            PlanError::NoCurves
+        );
     }
 }

@@ -1,19 +1,90 @@
 //! The unit of work of the pipeline: one subproblem's landmark matching, as plain data in and
-//! out, so that the same unit can run in this process or as a cluster job.
+//! out, so that the same unit can run in this process or as a cluster job. A unit carries its
+//! region as a mesh of its own (positions, faces, the flattening's values), so a solve needs
+//! nothing else.
 
+use crate::Subproblem;
 use bhf_landmarks::{match_landmarks, LandmarkError};
-use bhf_mesh::{count_flipped, TriMesh, C64};
+use bhf_mesh::{count_flipped, MeshError, TriMesh, C64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
+use thiserror::Error;
 
-/// One subproblem to solve: its region and where its landmark vertices go.
+/// One subproblem to solve: its region and where its curves' vertices go.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Unit {
     pub id: usize,
-    pub region_faces: Vec<usize>,
-    /// `(patch vertex, target [x, y] in the disk)`.
-    pub landmarks: Vec<(usize, [f64; 2])>,
+    /// Patch id of each region vertex; the region's own ids index this list.
+    pub vertices: Vec<usize>,
+    /// Surface position of each region vertex.
+    pub positions: Vec<[f64; 3]>,
+    /// The region's faces, in region ids.
+    pub faces: Vec<[usize; 3]>,
+    /// The flattening at each region vertex: kept on the region's edge, the start inside.
+    pub start: Vec<[f64; 2]>,
+    pub curves: Vec<UnitCurve>,
+}
+
+/// A curve of a unit: its vertices in order (region ids) and the target of each.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UnitCurve {
+    pub name: String,
+    pub vertices: Vec<usize>,
+    /// `[x, y]` in the disk, one per vertex.
+    pub targets: Vec<[f64; 2]>,
+}
+
+impl Unit {
+    /// The unit of `subproblem` on the patch `mesh` flattened to `uv` (`V`); `curves` give
+    /// each of the subproblem's curves as `(name, patch vertices, targets)`.
+    pub fn new(
+        mesh: &TriMesh,
+        uv: &[C64],
+        subproblem: &Subproblem,
+        curves: &[(String, Vec<usize>, Vec<C64>)],
+    ) -> Self {
+        let mut local = vec![usize::MAX; mesh.num_vertices()];
+        let mut vertices = Vec::new();
+        let faces = subproblem
+            .region_faces
+            .iter()
+            .map(|&t| {
+                mesh.faces()[t].map(|v| {
+                    if local[v] == usize::MAX {
+                        local[v] = vertices.len();
+                        vertices.push(v);
+                    }
+                    local[v]
+                })
+            })
+            .collect();
+        Self {
+            id: subproblem.id,
+            positions: vertices.iter().map(|&v| mesh.positions()[v]).collect(),
+            start: vertices.iter().map(|&v| [uv[v].re, uv[v].im]).collect(),
+            vertices,
+            faces,
+            curves: curves
+                .iter()
+                .map(|(name, ids, targets)| UnitCurve {
+                    name: name.clone(),
+                    vertices: ids.iter().map(|&v| local[v]).collect(),
+                    targets: targets.iter().map(|z| [z.re, z.im]).collect(),
+                })
+                .collect(),
+        }
+    }
+
+    /// Every `(region vertex, target)` of the unit's curves.
+    pub fn landmarks(&self) -> impl Iterator<Item = (usize, C64)> + '_ {
+        self.curves.iter().flat_map(|c| {
+            c.vertices
+                .iter()
+                .zip(&c.targets)
+                .map(|(&v, &[x, y])| (v, C64::new(x, y)))
+        })
+    }
 }
 
 /// A solved unit: the local map on the region's vertices.
@@ -22,62 +93,98 @@ pub struct LocalSolution {
     pub id: usize,
     /// `(patch vertex, value [x, y])` for every vertex of the region.
     pub values: Vec<(usize, [f64; 2])>,
-    pub repair_rounds: usize,
+    /// Linear Beltrami solves of the landmark matching.
+    pub solves: usize,
+    /// Stages of its continuation on the targets (1: none needed).
+    pub stages: usize,
     pub flipped_faces: usize,
     /// Largest distance of a landmark vertex from its target.
     pub landmark_max_error: f64,
     pub seconds: f64,
 }
 
-/// Solves one unit on the patch `mesh` whose disk map is `uv`.
-pub fn solve_unit(mesh: &TriMesh, uv: &[C64], unit: &Unit) -> Result<LocalSolution, LandmarkError> {
+/// Why a unit has no solution.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum UnitError {
+    #[error("subproblem {0}: its region is not a valid mesh: {1}")]
+    Region(usize, MeshError),
+    #[error("subproblem {unit}{}: {source}", curve_note(.curve))]
+    Matching {
+        unit: usize,
+        /// The curve, and the position along it of the vertex, the error is about.
+        curve: Option<(String, usize, usize)>,
+        source: LandmarkError,
+    },
+}
+
+fn curve_note(curve: &Option<(String, usize, usize)>) -> String {
+    match curve {
+        Some((name, k, n)) => format!(" (curve {name}, its vertex {} of {n})", k + 1),
+        None => String::new(),
+    }
+}
+
+/// Solves one unit: the landmark matching on its region.
+pub fn solve_unit(unit: &Unit) -> Result<LocalSolution, UnitError> {
     let clock = Instant::now();
-    let mut region = vec![false; mesh.num_faces()];
-    for &t in &unit.region_faces {
-        region[t] = true;
-    }
-    let landmarks: Vec<(usize, C64)> = unit
-        .landmarks
-        .iter()
-        .map(|&(v, [x, y])| (v, C64::new(x, y)))
-        .collect();
-    let matching = match_landmarks(mesh, uv, &region, &landmarks)?;
-    let mut in_region = vec![false; mesh.num_vertices()];
-    for &t in &unit.region_faces {
-        for &v in &mesh.faces()[t] {
-            in_region[v] = true;
-        }
-    }
-    let values = (0..mesh.num_vertices())
-        .filter(|&v| in_region[v])
-        .map(|v| (v, [matching.map[v].re, matching.map[v].im]))
-        .collect();
+    let mesh = TriMesh::new(unit.positions.clone(), unit.faces.clone())
+        .map_err(|e| UnitError::Region(unit.id, e))?;
+    let start: Vec<C64> = unit.start.iter().map(|&[x, y]| C64::new(x, y)).collect();
+    let landmarks: Vec<(usize, C64)> = unit.landmarks().collect();
+    let region = vec![true; mesh.num_faces()];
+    let matching = match_landmarks(&mesh, &start, &region, &landmarks)
+        .map_err(|source| matching_error(unit, source))?;
     let landmark_max_error = landmarks
         .iter()
         .map(|&(v, t)| (matching.map[v] - t).norm())
         .fold(0.0, f64::max);
     Ok(LocalSolution {
         id: unit.id,
-        values,
-        repair_rounds: matching.repair_rounds,
-        flipped_faces: count_flipped(mesh, &matching.map),
+        values: unit
+            .vertices
+            .iter()
+            .zip(&matching.map)
+            .map(|(&v, z)| (v, [z.re, z.im]))
+            .collect(),
+        solves: matching.solves,
+        stages: matching.stages,
+        flipped_faces: count_flipped(&mesh, &matching.map),
         landmark_max_error,
         seconds: clock.elapsed().as_secs_f64(),
     })
 }
 
+/// The matching's error, with the curve of the vertex it names.
+fn matching_error(unit: &Unit, source: LandmarkError) -> UnitError {
+    let vertex = match source {
+        LandmarkError::Unreachable { vertex, .. } | LandmarkError::LandmarkOffRegion(vertex) => {
+            Some(vertex)
+        }
+        _ => None,
+    };
+    let curve = vertex.and_then(|v| {
+        unit.curves.iter().find_map(|c| {
+            let k = c.vertices.iter().position(|&u| u == v)?;
+            Some((c.name.clone(), k, c.vertices.len()))
+        })
+    });
+    UnitError::Matching {
+        unit: unit.id,
+        curve,
+        source,
+    }
+}
+
 /// Solves all units in parallel; each result is streamed through a channel to `on_done` on
 /// the calling thread as soon as it is ready (progress, logging). Returns the solutions in
-/// unit order, whatever order they finished in.
+/// unit order, whatever order they finished in; on failure, the error of the first failing
+/// unit in that order.
 pub fn solve_units(
-    mesh: &TriMesh,
-    uv: &[C64],
     units: &[Unit],
     mut on_done: impl FnMut(&LocalSolution),
-) -> Result<Vec<LocalSolution>, LandmarkError> {
+) -> Result<Vec<LocalSolution>, UnitError> {
     let (sender, receiver) = crossbeam::channel::unbounded();
-    let mut solutions: Vec<Option<LocalSolution>> = vec![None; units.len()];
-    let mut first_error = None;
+    let mut results: Vec<Option<Result<LocalSolution, UnitError>>> = vec![None; units.len()];
     // The solving runs on the rayon pool from a plain thread, so that the receiving loop here
     // never holds a pool worker (with one worker, that would deadlock).
     std::thread::scope(|scope| {
@@ -86,26 +193,18 @@ pub fn solve_units(
                 .par_iter()
                 .enumerate()
                 .for_each_with(sender, |s, (k, unit)| {
-                    let _ = s.send((k, solve_unit(mesh, uv, unit)));
+                    let _ = s.send((k, solve_unit(unit)));
                 });
         });
         for (k, result) in receiver.iter() {
-            match result {
-                Ok(solution) => {
-                    on_done(&solution);
-                    solutions[k] = Some(solution);
-                }
-                Err(e) => {
-                    first_error.get_or_insert((k, e));
-                }
+            if let Ok(solution) = &result {
+                on_done(solution);
             }
+            results[k] = Some(result);
         }
     });
-    if let Some((_, e)) = first_error {
-        return Err(e);
-    }
-    Ok(solutions
+    results
         .into_iter()
-        .map(|s| s.expect("every unit reported"))
-        .collect())
+        .map(|r| r.expect("every unit reported"))
+        .collect()
 }

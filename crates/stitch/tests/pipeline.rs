@@ -3,7 +3,7 @@
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{target_positions, trace_curve};
 use bhf_mesh::{count_flipped, grid, C64};
-use bhf_stitch::{assemble, codec, plan, solve_units, Unit};
+use bhf_stitch::{assemble, codec, plan, solve_units, Subproblem, Unit};
 
 #[test]
 fn two_subproblems_stitch_into_one_fold_free_map_with_exact_landmarks() {
@@ -21,10 +21,10 @@ fn two_subproblems_stitch_into_one_fold_free_map_with_exact_landmarks() {
         .subproblems
         .iter()
         .map(|s| {
-            let landmarks = s
+            let lifted: Vec<_> = s
                 .curves
                 .iter()
-                .flat_map(|&c| {
+                .map(|&c| {
                     let (a, b) = (
                         uv[curves[c].vertices[0]],
                         uv[*curves[c].vertices.last().unwrap()],
@@ -35,20 +35,10 @@ fn two_subproblems_stitch_into_one_fold_free_map_with_exact_landmarks() {
                         &curves[c],
                         &[a + C64::new(0.0, 0.05), b + C64::new(0.0, 0.05)],
                     );
-                    curves[c]
-                        .vertices
-                        .iter()
-                        .copied()
-                        .zip(t)
-                        .map(|(v, z)| (v, [z.re, z.im]))
-                        .collect::<Vec<_>>()
+                    (curves[c].name.clone(), curves[c].vertices.clone(), t)
                 })
                 .collect();
-            Unit {
-                id: s.id,
-                region_faces: s.region_faces.clone(),
-                landmarks,
-            }
+            Unit::new(&mesh, &uv, s, &lifted)
         })
         .collect();
     // Units survive the trip through the codec unchanged.
@@ -56,30 +46,33 @@ fn two_subproblems_stitch_into_one_fold_free_map_with_exact_landmarks() {
         assert_eq!(&codec::decode::<Unit>(&codec::encode(unit)).unwrap(), unit);
     }
     let mut streamed = 0;
-    let solutions = solve_units(&mesh, &uv, &units, |_| streamed += 1).unwrap();
+    let solutions = solve_units(&units, |_| streamed += 1).unwrap();
     assert_eq!(streamed, 2);
-    let assembly = assemble(
-        &uv,
-        mesh.faces(),
-        &solutions,
-        &InpaintOptions::default(),
-        |_| {},
-    )
-    .unwrap();
+    let assembly = assemble(&mesh, &uv, &p, &solutions, &InpaintOptions::default()).unwrap();
     assert_eq!(count_flipped(&mesh, &assembly.map), 0);
     for unit in &units {
-        for &(v, [x, y]) in &unit.landmarks {
-            assert!(
-                (assembly.map[v] - C64::new(x, y)).norm() < 1e-12,
-                "landmark {v}"
-            );
+        for (v, target) in unit.landmarks() {
+            assert_eq!(assembly.map[unit.vertices[v]], target, "landmark {v}");
         }
     }
     let boundary = mesh.topology().boundary_vertex_mask();
     assert!((0..mesh.num_vertices())
         .filter(|&v| boundary[v])
         .all(|v| assembly.map[v] == uv[v]));
-    assert!(assembly.inpainting.is_some());
+    // Outside every region the map is the flattening, bit for bit.
+    assert!((0..mesh.num_vertices())
+        .filter(|&v| assembly.subproblem[v].is_none())
+        .all(|v| assembly.map[v] == uv[v]));
+    // Each band was inpainted, and moved: its vertices are no longer the local solution's.
+    for (band, solution) in assembly.bands.iter().zip(&solutions) {
+        assert!(band.is_some(), "both regions have a band");
+        let moved = solution
+            .values
+            .iter()
+            .filter(|&&(v, [x, y])| assembly.map[v] != C64::new(x, y))
+            .count();
+        assert!(moved > 0, "subproblem {}", solution.id);
+    }
 }
 
 #[test]
@@ -90,26 +83,27 @@ fn solving_is_the_same_on_one_thread_and_many() {
     let v = |x: f64, y: f64| mesh.nearest_vertex(C64::new(x, y));
     let curve = trace_curve(&mesh, &flat, v(-0.5, 0.0), v(0.5, 0.0), "a").unwrap();
     let t = target_positions(&mesh, &curve, &[C64::new(-0.5, 0.1), C64::new(0.5, -0.1)]);
-    let region: Vec<usize> = (0..mesh.num_faces())
+    let region_faces: Vec<usize> = (0..mesh.num_faces())
         .filter(|&f| mesh.faces()[f].iter().all(|&x| uv[x].norm() < 0.9))
         .collect();
-    let unit = Unit {
+    let subproblem = Subproblem {
         id: 0,
-        region_faces: region,
-        landmarks: curve
-            .vertices
-            .iter()
-            .copied()
-            .zip(t)
-            .map(|(v, z)| (v, [z.re, z.im]))
-            .collect(),
+        curves: vec![0],
+        region_faces,
+        band_vertices: Vec::new(),
     };
+    let unit = Unit::new(
+        &mesh,
+        &uv,
+        &subproblem,
+        &[("a".into(), curve.vertices.clone(), t)],
+    );
     let run = |threads| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| solve_units(&mesh, &uv, &[unit.clone(), unit.clone()], |_| {}).unwrap())
+            .install(|| solve_units(&[unit.clone(), unit.clone()], |_| {}).unwrap())
     };
     let (one, two) = (run(1), run(2));
     assert_eq!(

@@ -13,7 +13,8 @@ pub struct RunArgs {
 }
 
 pub fn run(args: &RunArgs) -> Result<()> {
-    match read_job(&args.config)? {
+    let (job, text) = read_job(&args.config)?;
+    match job {
         Job::Inpaint(job) => {
             let s = crate::commands::inpaint::inpaint_file(
                 &job.input,
@@ -35,6 +36,17 @@ pub fn run(args: &RunArgs) -> Result<()> {
             summary::emit(&s, job.summary.as_deref())
         }
         Job::RefineExperiment(job) => experiments::refine::run(&job),
-        Job::Cortex(job) => experiments::cortex::run(&job),
+        Job::Cortex(job) => cortex(&job, text.as_bytes()),
     }
+}
+
+/// The main job in this process, with a progress bar over its subproblems.
+fn cortex(job: &bhf_cortex::CortexJob, config: &[u8]) -> Result<()> {
+    let bar = crate::progress::iteration_bar(0, "subproblems");
+    let summary = bhf_cortex::run(job, config, |id, seconds| {
+        bar.inc(1);
+        bar.set_message(format!("subproblem {id} done in {seconds:.2} s"));
+    });
+    bar.finish_and_clear();
+    summary::emit(&summary?, Some(&job.output_dir.join("summary.json")))
 }

@@ -1,6 +1,4 @@
 //! The paper's experiments and the main job, each reproducible by one config file.
 
-pub mod cortex;
 pub mod inpaint_distorted;
 pub mod refine;
-mod subdivision;

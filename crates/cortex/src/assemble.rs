@@ -1,0 +1,139 @@
+//! The last numerical stage of the main job: the local solutions placed and the bands
+//! inpainted, then the map checked against every promise before anything is written.
+
+use crate::job::SurfaceKind;
+use crate::prepare::Prepared;
+use anyhow::{bail, Result};
+use bhf_inpaint::Initialization;
+use bhf_mesh::{map_quality, MapQuality, TriMesh, C64};
+use bhf_stitch::{assemble, LocalSolution};
+use serde::Serialize;
+
+/// No face of a written map has a larger `|μ|` against the flattened surface.
+pub const MAX_ABS_MU: f64 = 0.95;
+/// No face of a written map has a Jacobian below this fraction of the median.
+pub const MIN_JACOBIAN_RATIO: f64 = 1e-6;
+/// Landmark vertices sit on their targets to this distance.
+pub const LANDMARK_TOLERANCE: f64 = 1e-9;
+
+/// The global map and how it was made.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// On every patch vertex.
+    pub map: Vec<C64>,
+    /// Per patch vertex, the subproblem whose region holds it.
+    pub subproblem: Vec<Option<usize>>,
+    pub bands: Vec<BandReport>,
+    pub landmark_max_error: f64,
+}
+
+/// The distortion of the flattening and of the map against each surface given.
+#[derive(Debug, Clone)]
+pub struct Distortion {
+    pub flattening: Vec<(SurfaceKind, MapQuality)>,
+    pub map: Vec<(SurfaceKind, MapQuality)>,
+}
+
+/// What the inpainting of one band did.
+#[derive(Debug, Clone, Serialize)]
+pub struct BandReport {
+    pub subproblem: usize,
+    pub vertices: usize,
+    pub faces: usize,
+    pub unknown_vertices: usize,
+    pub start: &'static str,
+    pub iterations: usize,
+    pub initial_mu_residual: f64,
+    pub mu_residual: f64,
+}
+
+/// Places `solutions` (in plan order) and inpaints the bands; checks that no face is folded,
+/// none above [`MAX_ABS_MU`] or under [`MIN_JACOBIAN_RATIO`] × the median Jacobian, and every
+/// landmark on its target. A broken promise is an error: nothing may be written then.
+pub fn assemble_map(prepared: &Prepared, solutions: &[LocalSolution]) -> Result<Outcome> {
+    let mesh = prepared.mesh()?;
+    let uv = prepared.uv();
+    let assembly = assemble(&mesh, &uv, &prepared.plan, solutions, &prepared.options)?;
+    let bands = assembly
+        .bands
+        .iter()
+        .zip(&prepared.plan.subproblems)
+        .filter_map(|(band, sub)| {
+            band.as_ref().map(|b| BandReport {
+                subproblem: sub.id,
+                vertices: b.vertices,
+                faces: b.faces,
+                unknown_vertices: sub.band_vertices.len(),
+                start: match b.inpainting.initialization {
+                    Initialization::LinearBeltrami => "linear_beltrami",
+                    Initialization::Harmonic => "harmonic",
+                    Initialization::Affine { .. } => "affine",
+                    Initialization::Given { .. } => "local_solution",
+                },
+                iterations: b.inpainting.history.len(),
+                initial_mu_residual: b.inpainting.initial_mu_residual_l2,
+                mu_residual: b.inpainting.mu_residual_l2(),
+            })
+        })
+        .collect();
+    let map = assembly.map;
+    let landmark_max_error = prepared
+        .curves
+        .iter()
+        .flat_map(|c| c.vertices.iter().zip(&c.targets))
+        .map(|(&v, &[x, y])| (map[v] - C64::new(x, y)).norm())
+        .fold(0.0, f64::max);
+    let own = map_quality(&mesh, &map);
+    check(&own, landmark_max_error)?;
+    Ok(Outcome {
+        map,
+        subproblem: assembly.subproblem,
+        bands,
+        landmark_max_error,
+    })
+}
+
+fn check(q: &MapQuality, landmark_max_error: f64) -> Result<()> {
+    if q.flipped_faces > 0 {
+        bail!(
+            "internal error: the map folds {} faces; nothing written",
+            q.flipped_faces
+        );
+    }
+    if q.max_abs_mu > MAX_ABS_MU {
+        bail!(
+            "internal error: a face of the map has |mu| {:.4} > {MAX_ABS_MU}; nothing written",
+            q.max_abs_mu
+        );
+    }
+    if q.min_jacobian_ratio < MIN_JACOBIAN_RATIO {
+        bail!(
+            "internal error: a face of the map has a Jacobian {:.2e} times the median; nothing written",
+            q.min_jacobian_ratio
+        );
+    }
+    if !(landmark_max_error <= LANDMARK_TOLERANCE) {
+        bail!(
+            "internal error: a landmark is {landmark_max_error:.3e} from its target; nothing written"
+        );
+    }
+    Ok(())
+}
+
+/// The distortion of the flattening and of `outcome`'s map against each surface of the patch
+/// whose triangles are valid (a surface with a degenerate triangle is left out).
+pub fn measure(prepared: &Prepared, outcome: &Outcome) -> Distortion {
+    let uv = prepared.uv();
+    let (flattening, map) = prepared
+        .surfaces
+        .iter()
+        .filter_map(|(kind, positions)| {
+            let mesh = TriMesh::new(positions.clone(), prepared.faces.clone()).ok()?;
+            Some((
+                (*kind, map_quality(&mesh, &uv)),
+                (*kind, map_quality(&mesh, &outcome.map)),
+            ))
+        })
+        .unzip();
+    Distortion { flattening, map }
+}

@@ -1,0 +1,182 @@
+//! The main job's config: `bhf run CONFIG.toml` with `job = "cortex"`.
+
+use bhf_flow::StepOptions;
+use bhf_inpaint::{InpaintOptions, MuFill, TvOptions};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// A hemisphere and its landmark curves in, a landmark-matching parameterization of the disk
+/// out. Relative paths are taken from the current folder.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CortexJob {
+    pub output_dir: PathBuf,
+    /// The white-matter surface (GIFTI, FreeSurfer or VTK).
+    pub white: PathBuf,
+    /// The pial surface of the same hemisphere (same vertices and triangles).
+    pub pial: Option<PathBuf>,
+    /// The inflated surface of the same hemisphere, for display.
+    pub inflated: Option<PathBuf>,
+    /// The surface flattened and measured against (default: the mid-thickness surface
+    /// (white + pial)/2 when `pial` is given, else `white`).
+    pub flatten: Option<SurfaceKind>,
+    /// Where `surface.vtp` puts the vertices (default: the flattened surface).
+    pub display: Option<SurfaceKind>,
+    pub medial_wall: MedialWall,
+    /// Per-vertex sulcal depth (GIFTI shape or FreeSurfer sulc): deep is large.
+    pub sulc: PathBuf,
+    #[serde(default)]
+    pub mode: Mode,
+    /// Faces within this disk distance of a subproblem's curves form its region.
+    #[serde(default = "default_region_radius")]
+    pub region_radius: f64,
+    /// Curve indices per subproblem; by proximity when absent.
+    pub groups: Option<Vec<Vec<usize>>>,
+    pub curves: Vec<CurveSpec>,
+    /// Midpoint subdivision steps applied to every surface (and alike to every per-vertex
+    /// input) before anything else: each multiplies the triangles by 4; vertex ids stay.
+    #[serde(default)]
+    pub subdivide: usize,
+    /// The BHF inpainting of the bands between the local solutions and the flattening.
+    #[serde(default)]
+    pub bands: BandOptions,
+}
+
+/// How each band between a local solution and the flattening is inpainted (Algorithm 1 on
+/// the surface): the fill of μ across it, and the flow's limits.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BandOptions {
+    /// `harmonic` blends the local solution's μ smoothly into the flattening's; `tv` keeps
+    /// edges (the paper's fill for holes; slower).
+    pub fill: MuFill,
+    pub tv: TvOptions,
+    pub max_iterations: usize,
+    pub stall_tolerance: f64,
+    pub step: StepOptions,
+}
+
+impl Default for BandOptions {
+    fn default() -> Self {
+        let flow = InpaintOptions::default();
+        Self {
+            fill: MuFill::Harmonic,
+            tv: flow.tv,
+            max_iterations: flow.max_iterations,
+            stall_tolerance: flow.stall_tolerance,
+            step: flow.step,
+        }
+    }
+}
+
+impl BandOptions {
+    /// The inpainting options these stand for.
+    pub fn inpaint_options(&self) -> InpaintOptions {
+        InpaintOptions {
+            mu_fill: self.fill,
+            tv: self.tv,
+            max_iterations: self.max_iterations,
+            stall_tolerance: self.stall_tolerance,
+            step: self.step,
+            ..InpaintOptions::default()
+        }
+    }
+}
+
+/// One of a hemisphere's surfaces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SurfaceKind {
+    White,
+    /// Halfway between white and pial, vertex by vertex.
+    Midthickness,
+    Pial,
+    Inflated,
+}
+
+impl SurfaceKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::White => "white",
+            Self::Midthickness => "midthickness",
+            Self::Pial => "pial",
+            Self::Inflated => "inflated",
+        }
+    }
+}
+
+/// Where the medial wall is: thickness 0 in a per-vertex file, or a non-zero mask.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "lowercase")]
+pub enum MedialWall {
+    Thickness(PathBuf),
+    Mask(PathBuf),
+}
+
+/// Stitched subproblems, or one global landmark matching for comparison.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    #[default]
+    Stitched,
+    Single,
+}
+
+/// A landmark curve: surface vertex ids and a target in the disk.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CurveSpec {
+    pub name: String,
+    #[serde(flatten)]
+    pub source: CurveSource,
+    #[serde(default)]
+    pub target: CurveTarget,
+}
+
+/// How a curve's vertices are given.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CurveSource {
+    /// Traced along the sulcal fundus between two surface vertices.
+    Trace([usize; 2]),
+    /// An ordered list of surface vertex ids, consecutive ones joined by an edge.
+    Vertices(Vec<usize>),
+    /// A FreeSurfer .label, a JSON array or a CSV list of ordered vertex ids.
+    File(PathBuf),
+}
+
+/// Where a curve goes: the chord between its end points, or a polyline of the disk.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(untagged)]
+pub enum CurveTarget {
+    #[default]
+    #[serde(deserialize_with = "straighten")]
+    Straighten,
+    Polyline(Vec<[f64; 2]>),
+}
+
+fn straighten<'de, D: serde::Deserializer<'de>>(d: D) -> Result<(), D::Error> {
+    let word = String::deserialize(d)?;
+    if word == "straighten" {
+        Ok(())
+    } else {
+        Err(serde::de::Error::custom(format!(
+            "unknown target '{word}': use \"straighten\" or a list of [x, y] points"
+        )))
+    }
+}
+
+fn default_region_radius() -> f64 {
+    0.08
+}
+
+impl CortexJob {
+    /// The surface flattened: as configured, else mid-thickness with a pial surface, else white.
+    pub fn flattened(&self) -> SurfaceKind {
+        self.flatten.unwrap_or(if self.pial.is_some() {
+            SurfaceKind::Midthickness
+        } else {
+            SurfaceKind::White
+        })
+    }
+}

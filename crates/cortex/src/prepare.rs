@@ -1,0 +1,320 @@
+//! The first stage of the main job: everything before the local solves. The hemisphere is cut
+//! to a disk, flattened, its curves traced and checked, given targets, and split into
+//! subproblems; the result is plain data (what assembly needs) and one unit per subproblem.
+
+use crate::inputs::{shown, CurveInput, Inputs};
+use crate::job::{CortexJob, CurveTarget, Mode, SurfaceKind};
+use crate::subdivision::Subdivision;
+use anyhow::{bail, Context, Result};
+use bhf_inpaint::InpaintOptions;
+use bhf_landmarks::{
+    check_curves, cut_to_disk, flatten_to_disk, target_positions, trace_curve, Curve,
+    LandmarkError, Patch,
+};
+use bhf_mesh::{TriMesh, C64};
+use bhf_stitch::{plan, Plan, Subproblem, Unit};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// What assembly needs of the first stage, as plain data (stored as `plan.bin`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Prepared {
+    /// SHA-256 of the config and the inputs: the plan's id.
+    pub digest: [u8; 32],
+    pub mode: Mode,
+    pub flattened: SurfaceKind,
+    pub display: SurfaceKind,
+    /// Vertices of the input surface, and of the (subdivided) surface the job ran on.
+    pub input_vertices: usize,
+    pub surface_vertices: usize,
+    pub medial_wall_vertices: usize,
+    pub trimmed: TrimmedFaces,
+    /// Surface id of every patch vertex.
+    pub original: Vec<usize>,
+    pub faces: Vec<[usize; 3]>,
+    /// Positions of the patch vertices on each surface given.
+    pub surfaces: Vec<(SurfaceKind, Vec<[f64; 3]>)>,
+    pub uv: Vec<[f64; 2]>,
+    pub flattening: FlatteningReport,
+    pub sulc: Vec<f64>,
+    pub curves: Vec<PlannedCurve>,
+    pub plan: Plan,
+    pub options: InpaintOptions,
+    /// Seconds of each step of this stage.
+    pub stages: Vec<(String, f64)>,
+}
+
+/// Faces the cut dropped besides the medial wall's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TrimmedFaces {
+    pub component_faces: usize,
+    pub pinch_faces: usize,
+    pub ear_faces: usize,
+}
+
+/// What the flattening did beyond the harmonic-measure map.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FlatteningReport {
+    pub floored_boundary_vertices: usize,
+    pub bad_faces: usize,
+    pub rebuilds: usize,
+    pub respaced_boundary_vertices: usize,
+}
+
+/// A landmark curve on the patch and where each of its vertices goes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannedCurve {
+    pub name: String,
+    pub vertices: Vec<usize>,
+    pub targets: Vec<[f64; 2]>,
+}
+
+impl Prepared {
+    /// The positions of the patch on `kind`, if that surface was given.
+    pub fn surface(&self, kind: SurfaceKind) -> Option<&[[f64; 3]]> {
+        self.surfaces
+            .iter()
+            .find(|(k, _)| *k == kind)
+            .map(|(_, p)| p.as_slice())
+    }
+
+    /// The patch as a mesh on the flattened surface.
+    pub fn mesh(&self) -> Result<TriMesh> {
+        let positions = self
+            .surface(self.flattened)
+            .context("the flattened surface")?;
+        Ok(TriMesh::new(positions.to_vec(), self.faces.clone())?)
+    }
+
+    pub fn uv(&self) -> Vec<C64> {
+        self.uv.iter().map(|&[x, y]| C64::new(x, y)).collect()
+    }
+}
+
+/// Cuts, flattens, traces, checks, targets and plans; returns the plain data and the units.
+pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)> {
+    let mut stages = Vec::new();
+    let mut clock = Instant::now();
+    let mut lap = |name: &str, clock: &mut Instant| {
+        stages.push((name.to_string(), clock.elapsed().as_secs_f64()));
+        *clock = Instant::now();
+    };
+    let surfaces = surfaces_of(inputs);
+    let flattened = job.flattened();
+    let display = job.display.unwrap_or(flattened);
+    for kind in [flattened, display] {
+        if !surfaces.iter().any(|(k, _)| *k == kind) {
+            bail!(
+                "the {} surface needs the `{}` key of the config",
+                kind.name(),
+                needed_key(kind)
+            );
+        }
+    }
+    let positions = &surfaces
+        .iter()
+        .find(|(k, _)| *k == flattened)
+        .expect("checked")
+        .1;
+    let patch = cut_to_disk(positions, &inputs.triangles, &inputs.medial_wall)
+        .with_context(|| format!("{}: cannot cut the surface to a disk", shown(&job.white)))?;
+    lap("cut", &mut clock);
+    let flat = flatten_to_disk(&patch.mesh)
+        .with_context(|| format!("{}: cannot flatten", shown(&job.white)))?;
+    tracing::info!(
+        "flattened {} vertices ({}) onto the disk: mean |mu| {:.4}, max |mu| {:.3}, {} faces repaired",
+        patch.mesh.num_vertices(),
+        flattened.name(),
+        flat.quality.mean_abs_mu,
+        flat.quality.max_abs_mu,
+        flat.repair.bad_faces
+    );
+    lap("flatten", &mut clock);
+    let sulc: Vec<f64> = patch.original.iter().map(|&v| inputs.sulc[v]).collect();
+    let curves = curves_on_patch(job, inputs, &patch, &sulc)?;
+    check_curves(&patch.mesh, &curves).map_err(|e| {
+        anyhow::anyhow!(
+            "the landmark curves: {}",
+            on_surface(e, &patch, &inputs.subdivision)
+        )
+    })?;
+    let planned: Vec<PlannedCurve> = job
+        .curves
+        .iter()
+        .zip(&curves)
+        .map(|(spec, curve)| {
+            let polyline = match &spec.target {
+                CurveTarget::Straighten => vec![
+                    flat.uv[curve.vertices[0]],
+                    flat.uv[*curve.vertices.last().expect("checked: ≥ 2 vertices")],
+                ],
+                CurveTarget::Polyline(points) => {
+                    points.iter().map(|&[x, y]| C64::new(x, y)).collect()
+                }
+            };
+            PlannedCurve {
+                name: curve.name.clone(),
+                vertices: curve.vertices.clone(),
+                targets: target_positions(&patch.mesh, curve, &polyline)
+                    .iter()
+                    .map(|z| [z.re, z.im])
+                    .collect(),
+            }
+        })
+        .collect();
+    lap("trace", &mut clock);
+    let split = match job.mode {
+        Mode::Single => Plan {
+            subproblems: vec![Subproblem {
+                id: 0,
+                curves: (0..curves.len()).collect(),
+                region_faces: (0..patch.mesh.num_faces()).collect(),
+                band_vertices: Vec::new(),
+            }],
+        },
+        Mode::Stitched => plan(
+            &patch.mesh,
+            &flat.uv,
+            &curves,
+            job.groups.as_deref(),
+            job.region_radius,
+        )?,
+    };
+    let units = split
+        .subproblems
+        .iter()
+        .map(|s| {
+            let members: Vec<(String, Vec<usize>, Vec<C64>)> = s
+                .curves
+                .iter()
+                .map(|&c| {
+                    let p = &planned[c];
+                    let targets = p.targets.iter().map(|&[x, y]| C64::new(x, y)).collect();
+                    (p.name.clone(), p.vertices.clone(), targets)
+                })
+                .collect();
+            Unit::new(&patch.mesh, &flat.uv, s, &members)
+        })
+        .collect();
+    lap("plan", &mut clock);
+    let prepared = Prepared {
+        digest: inputs.digest,
+        mode: job.mode,
+        flattened,
+        display,
+        input_vertices: inputs.subdivision.original_count(),
+        surface_vertices: inputs.white.len(),
+        medial_wall_vertices: inputs.medial_wall.iter().filter(|&&w| w).count(),
+        trimmed: TrimmedFaces {
+            component_faces: patch.trimmed.component_faces,
+            pinch_faces: patch.trimmed.pinch_faces,
+            ear_faces: patch.trimmed.ear_faces,
+        },
+        faces: patch.mesh.faces().to_vec(),
+        surfaces: surfaces
+            .iter()
+            .map(|(k, p)| (*k, patch.original.iter().map(|&v| p[v]).collect()))
+            .collect(),
+        original: patch.original.clone(),
+        uv: flat.uv.iter().map(|z| [z.re, z.im]).collect(),
+        flattening: FlatteningReport {
+            floored_boundary_vertices: flat.repair.floored_boundary_vertices,
+            bad_faces: flat.repair.bad_faces,
+            rebuilds: flat.repair.rebuilds,
+            respaced_boundary_vertices: flat.repair.respaced_boundary_vertices,
+        },
+        sulc,
+        curves: planned,
+        plan: split,
+        options: job.bands.inpaint_options(),
+        stages,
+    };
+    Ok((prepared, units))
+}
+
+/// Every surface given, with mid-thickness when both white and pial are.
+fn surfaces_of(inputs: &Inputs) -> Vec<(SurfaceKind, Vec<[f64; 3]>)> {
+    let mut surfaces = vec![(SurfaceKind::White, inputs.white.clone())];
+    if let Some(pial) = &inputs.pial {
+        let mid = inputs
+            .white
+            .iter()
+            .zip(pial)
+            .map(|(w, p)| [0, 1, 2].map(|k| 0.5 * (w[k] + p[k])))
+            .collect();
+        surfaces.push((SurfaceKind::Pial, pial.clone()));
+        surfaces.push((SurfaceKind::Midthickness, mid));
+    }
+    if let Some(inflated) = &inputs.inflated {
+        surfaces.push((SurfaceKind::Inflated, inflated.clone()));
+    }
+    surfaces
+}
+
+fn needed_key(kind: SurfaceKind) -> &'static str {
+    match kind {
+        SurfaceKind::White => "white",
+        SurfaceKind::Midthickness | SurfaceKind::Pial => "pial",
+        SurfaceKind::Inflated => "inflated",
+    }
+}
+
+/// The config's curves as patch vertex paths.
+fn curves_on_patch(
+    job: &CortexJob,
+    inputs: &Inputs,
+    patch: &Patch,
+    depth: &[f64],
+) -> Result<Vec<Curve>> {
+    if job.curves.is_empty() {
+        bail!("the config lists no landmark curves");
+    }
+    job.curves
+        .iter()
+        .zip(&inputs.curves)
+        .map(|(spec, input)| {
+            let to_patch = |v: usize| -> Result<usize> {
+                patch.local[v].with_context(|| {
+                    format!(
+                        "curve {}: vertex {} was cut away with the medial wall",
+                        spec.name,
+                        inputs.subdivision.ancestor(v)
+                    )
+                })
+            };
+            Ok(match input {
+                CurveInput::Trace([a, b]) => {
+                    trace_curve(&patch.mesh, depth, to_patch(*a)?, to_patch(*b)?, &spec.name)
+                        .map_err(|e| anyhow::anyhow!(on_surface(e, patch, &inputs.subdivision)))?
+                }
+                CurveInput::Path(ids) => Curve {
+                    name: spec.name.clone(),
+                    vertices: ids.iter().map(|&v| to_patch(v)).collect::<Result<_>>()?,
+                },
+            })
+        })
+        .collect()
+}
+
+/// A landmark error with its patch vertex ids as the user's surface ids (the nearest input
+/// vertex for one that subdivision added).
+fn on_surface(e: LandmarkError, patch: &Patch, subdivision: &Subdivision) -> String {
+    let id = |v: usize| subdivision.ancestor(patch.original[v]);
+    match e {
+        LandmarkError::NotAPath { curve, a, b } => LandmarkError::NotAPath {
+            curve,
+            a: id(a),
+            b: id(b),
+        },
+        LandmarkError::Crossing(a, b, v) => LandmarkError::Crossing(a, b, id(v)),
+        LandmarkError::OnBoundary(c, v) => LandmarkError::OnBoundary(c, id(v)),
+        LandmarkError::TriangleOnCurve { curve, a, b, c } => LandmarkError::TriangleOnCurve {
+            curve,
+            a: id(a),
+            b: id(b),
+            c: id(c),
+        },
+        other => other,
+    }
+    .to_string()
+}

@@ -1,0 +1,47 @@
+//! The main job in one process: read, prepare, solve every unit in parallel (results streamed
+//! as they finish), assemble, write.
+
+use crate::assemble::{assemble_map, measure};
+use crate::inputs::read_inputs;
+use crate::job::CortexJob;
+use crate::outputs::write_outputs;
+use crate::prepare::prepare;
+use crate::summary::Summary;
+use anyhow::Result;
+use bhf_stitch::solve_units;
+use std::time::Instant;
+
+/// Runs `job` (its config's text is `config`) and returns its summary; `on_unit` hears of
+/// each unit as it is solved (id, seconds). The summary is not written here.
+pub fn run(job: &CortexJob, config: &[u8], mut on_unit: impl FnMut(usize, f64)) -> Result<Summary> {
+    let mut clock = Instant::now();
+    let inputs = read_inputs(job, config)?;
+    let read = clock.elapsed().as_secs_f64();
+    let (mut prepared, units) = prepare(job, &inputs)?;
+    prepared.stages.insert(0, ("read".into(), read));
+    clock = Instant::now();
+    let solutions = solve_units(&units, |s| on_unit(s.id, s.seconds))?;
+    let solve = clock.elapsed().as_secs_f64();
+    clock = Instant::now();
+    let outcome = assemble_map(&prepared, &solutions)?;
+    let assemble = clock.elapsed().as_secs_f64();
+    clock = Instant::now();
+    let distortion = measure(&prepared, &outcome);
+    let measured = clock.elapsed().as_secs_f64();
+    clock = Instant::now();
+    let outputs = write_outputs(&job.output_dir, &prepared, &outcome)?;
+    let stages = vec![
+        ("solve".to_string(), solve),
+        ("assemble".to_string(), assemble),
+        ("measure".to_string(), measured),
+        ("write".to_string(), clock.elapsed().as_secs_f64()),
+    ];
+    Ok(Summary::new(
+        &prepared,
+        &solutions,
+        &outcome,
+        &distortion,
+        &stages,
+        outputs,
+    ))
+}
