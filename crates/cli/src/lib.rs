@@ -14,6 +14,22 @@ mod summary;
 use clap::{Parser, Subcommand};
 
 /// Landmark-matching parameterizations by Beltrami holomorphic flow.
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn each_cause_is_said_once() {
+        #[derive(Debug, thiserror::Error)]
+        #[error("the mesh is bad: {0}")]
+        struct Quoting(#[source] std::io::Error);
+        let inner = std::io::Error::other("vertex 3 is pinched");
+        let err = anyhow::Error::new(Quoting(inner)).context("lh.white: cannot cut");
+        assert_eq!(
+            super::one_line(&err),
+            "lh.white: cannot cut: the mesh is bad: vertex 3 is pinched"
+        );
+    }
+}
+
 #[derive(Debug, Parser)]
 #[command(name = "bhf", version, about)]
 pub struct Cli {
@@ -82,6 +98,23 @@ pub(crate) fn create_parent(path: &std::path::Path) -> anyhow::Result<()> {
             .map_err(|e| anyhow::anyhow!("{}: cannot create its folder: {e}", shown(path))),
         _ => Ok(()),
     }
+}
+
+/// An error and its causes on one line, each cause said once: a cause whose text the message
+/// already holds (an error that quotes its source) is not repeated.
+pub fn one_line(err: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
 }
 
 /// Paths printed in messages the way the user typed them.

@@ -6,7 +6,7 @@ fn main() -> ExitCode {
     match bhf_cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", bhf_cli::one_line(&err));
             ExitCode::FAILURE
         }
     }

@@ -10,10 +10,14 @@ use std::path::Path;
 /// Everything the main job reads, as plain data on the (subdivided) surface's vertices.
 #[derive(Debug, Clone)]
 pub struct Inputs {
+    /// Of the surface as read, and after the subdivision (each input triangle `t` becomes the
+    /// triangles `t·4^s .. (t+1)·4^s` after `s` steps).
+    pub input_triangles: Vec<[usize; 3]>,
     pub triangles: Vec<[usize; 3]>,
     pub white: Vec<[f64; 3]>,
     pub pial: Option<Vec<[f64; 3]>>,
     pub inflated: Option<Vec<[f64; 3]>>,
+    /// On the input surface's vertices: the cut is made there, before subdivision.
     pub medial_wall: Vec<bool>,
     pub sulc: Vec<f64>,
     /// Per config curve, its vertices as given: trace ends or a path (subdivided ids).
@@ -56,6 +60,7 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
             shown(&job.sulc)
         );
     }
+    let input_triangles = white.triangles.clone();
     let (subdivision, triangles) = Subdivision::new(job.subdivide, count, white.triangles)
         .with_context(|| format!("{}: cannot subdivide", shown(&job.white)))?;
     let curves = job
@@ -91,11 +96,12 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
         })
         .collect::<Result<_>>()?;
     Ok(Inputs {
+        input_triangles,
         triangles,
         white: subdivision.points(white.points),
         pial: pial.map(|p| subdivision.points(p)),
         inflated: inflated.map(|p| subdivision.points(p)),
-        medial_wall: subdivision.flags(medial_wall),
+        medial_wall,
         sulc: subdivision.values(sulc),
         curves,
         subdivision,

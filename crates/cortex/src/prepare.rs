@@ -8,8 +8,8 @@ use crate::subdivision::Subdivision;
 use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{
-    check_curves, cut_to_disk, flatten_to_disk, target_positions, trace_curve, Curve,
-    LandmarkError, Patch,
+    check_curves, cut_to_disk, flatten_to_disk, patch_of_faces, target_positions, trace_curve,
+    Curve, LandmarkError, Patch,
 };
 use bhf_mesh::{TriMesh, C64};
 use bhf_stitch::{plan, Plan, Subproblem, Unit};
@@ -44,12 +44,13 @@ pub struct Prepared {
     pub stages: Vec<(String, f64)>,
 }
 
-/// Faces the cut dropped besides the medial wall's.
+/// Faces of the input surface the cut dropped besides the medial wall's.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct TrimmedFaces {
     pub component_faces: usize,
     pub pinch_faces: usize,
     pub ear_faces: usize,
+    pub peninsula_faces: usize,
 }
 
 /// What the flattening did beyond the harmonic-measure map.
@@ -116,7 +117,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
         .find(|(k, _)| *k == flattened)
         .expect("checked")
         .1;
-    let patch = cut_to_disk(positions, &inputs.triangles, &inputs.medial_wall)
+    let patch = cut(positions, inputs)
         .with_context(|| format!("{}: cannot cut the surface to a disk", shown(&job.white)))?;
     lap("cut", &mut clock);
     let flat = flatten_to_disk(&patch.mesh)
@@ -209,6 +210,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
             component_faces: patch.trimmed.component_faces,
             pinch_faces: patch.trimmed.pinch_faces,
             ear_faces: patch.trimmed.ear_faces,
+            peninsula_faces: patch.trimmed.peninsula_faces,
         },
         faces: patch.mesh.faces().to_vec(),
         surfaces: surfaces
@@ -230,6 +232,29 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
         stages,
     };
     Ok((prepared, units))
+}
+
+/// The disk: cut on the input surface (where the medial wall and the slivers the cut would
+/// leave are defined), then the subdivided triangles of the faces it keeps.
+fn cut(positions: &[[f64; 3]], inputs: &Inputs) -> Result<Patch, LandmarkError> {
+    let count = inputs.subdivision.original_count();
+    let coarse = cut_to_disk(
+        &positions[..count],
+        &inputs.input_triangles,
+        &inputs.medial_wall,
+    )?;
+    if inputs.subdivision.steps() == 0 {
+        return Ok(coarse);
+    }
+    let children = 4usize.pow(inputs.subdivision.steps() as u32);
+    let kept: Vec<usize> = coarse
+        .faces
+        .iter()
+        .flat_map(|&t| t * children..(t + 1) * children)
+        .collect();
+    let mut patch = patch_of_faces(positions, &inputs.triangles, &kept)?;
+    patch.trimmed = coarse.trimmed;
+    Ok(patch)
 }
 
 /// Every surface given, with mid-thickness when both white and pial are.

@@ -51,13 +51,6 @@ impl Subdivision {
         })
     }
 
-    /// A per-vertex flag, set on a new vertex when it is set on both parents.
-    pub fn flags(&self, flags: Vec<bool>) -> Vec<bool> {
-        self.levels
-            .iter()
-            .fold(flags, |f, parents| extend(f, parents, |a, b| a && b))
-    }
-
     /// A path of original vertices, consecutive ones joined by an edge, as the path of the
     /// subdivided mesh along the same edges. Errors with the first pair of original vertices
     /// that no edge joins (every pair of a path is checked on the original mesh first).
@@ -97,6 +90,11 @@ impl Subdivision {
             }
         }
         v
+    }
+
+    /// Subdivision steps.
+    pub fn steps(&self) -> usize {
+        self.levels.len()
     }
 
     /// Vertices of the original surface.
@@ -155,16 +153,6 @@ mod tests {
         assert_eq!(&fine_points[..6], &points[..]);
         let height: Vec<f64> = fine_points.iter().map(|p| p[2]).collect();
         assert_eq!(s.values(vec![0.0, 0.0, 0.0, 0.0, 1.0, -1.0]), height);
-        let top = s.flags(vec![false, false, false, false, true, false]);
-        assert_eq!(
-            top.iter().filter(|&&t| t).count(),
-            1,
-            "only the apex: no edge joins two"
-        );
-        let cap = s.flags(vec![true, true, true, true, true, false]);
-        // Unset after step 1: the bottom apex and its 4 edge midpoints; after step 2 also
-        // the midpoints of the 20 edges that touch one of those 5.
-        assert_eq!(cap.iter().filter(|&&t| !t).count(), 5 + 20);
         // The path 0 → 4 → 1 runs along two edges: 4 new vertices on them after two steps,
         // evenly spaced on the straight segments.
         let path = s.refine_path(&[0, 4, 1]).unwrap();

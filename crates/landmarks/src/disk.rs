@@ -11,6 +11,8 @@ pub struct Patch {
     pub original: Vec<usize>,
     /// For each original vertex, its id on the patch (`None` if cut away).
     pub local: Vec<Option<usize>>,
+    /// For each patch face, its index among the original faces.
+    pub faces: Vec<usize>,
     /// Faces the cut dropped besides the removed region's: at pinched vertices, and ears.
     pub trimmed: Trimmed,
 }
@@ -25,7 +27,14 @@ pub struct Trimmed {
     /// Faces with two or three sides on the boundary: on the disk all their corners would lie
     /// on the circle, a sliver of `|μ|` near 1 whatever the map.
     pub ear_faces: usize,
+    /// Faces of small peninsulas: the smaller side (at most [`PENINSULA_FRACTION`] of the
+    /// faces) of an inner edge whose ends are both on the boundary. On the disk such an edge is
+    /// a chord of the circle, and the peninsula beyond it is squeezed into the thin cap.
+    pub peninsula_faces: usize,
 }
+
+/// The largest share of the faces a cut-off peninsula may have.
+pub const PENINSULA_FRACTION: f64 = 0.01;
 
 /// Removes the largest connected region of the vertices where `remove` is set (e.g. the
 /// medial wall; stray masked vertices elsewhere are kept so that they do not punch holes),
@@ -58,7 +67,20 @@ pub fn cut_to_disk(
         }
         let ears = ear_faces(&kept);
         if ears.is_empty() {
-            break;
+            let peninsula = smallest_peninsula(&kept);
+            if peninsula.is_empty() {
+                break;
+            }
+            trimmed.peninsula_faces += peninsula.len();
+            let mut cut = vec![false; kept.len()];
+            for &t in &peninsula {
+                cut[t] = true;
+            }
+            kept = (0..kept.len())
+                .filter(|&t| !cut[t])
+                .map(|t| kept[t])
+                .collect();
+            continue;
         }
         trimmed.ear_faces += ears.len();
         let mut is_ear = vec![false; kept.len()];
@@ -70,22 +92,41 @@ pub fn cut_to_disk(
             .map(|t| kept[t])
             .collect();
     }
+    let index: std::collections::HashMap<[usize; 3], usize> =
+        faces.iter().enumerate().map(|(t, &f)| (f, t)).collect();
+    let kept: Vec<usize> = kept.iter().map(|f| index[f]).collect();
+    let mut patch = patch_of_faces(positions, faces, &kept)?;
+    patch.trimmed = trimmed;
+    Ok(patch)
+}
+
+/// The patch made of the faces `kept` (indices into `faces`), checked to be a disk (one
+/// boundary loop, Euler characteristic 1); nothing is trimmed. For a subdivided surface whose
+/// coarse cut is known: the children of the coarse patch's faces.
+pub fn patch_of_faces(
+    positions: &[[f64; 3]],
+    faces: &[[usize; 3]],
+    kept: &[usize],
+) -> Result<Patch, LandmarkError> {
     if kept.is_empty() {
         return Err(LandmarkError::NothingLeft);
     }
     let mut local = vec![None; positions.len()];
     let mut original = Vec::new();
-    for &v in kept.iter().flatten() {
+    for &v in kept.iter().flat_map(|&t| &faces[t]) {
         if local[v].is_none() {
             local[v] = Some(original.len());
             original.push(v);
         }
     }
-    let faces = kept
+    let patch_faces = kept
         .iter()
-        .map(|f| f.map(|v| local[v].expect("kept")))
+        .map(|&t| faces[t].map(|v| local[v].expect("kept")))
         .collect();
-    let mesh = TriMesh::new(original.iter().map(|&v| positions[v]).collect(), faces)?;
+    let mesh = TriMesh::new(
+        original.iter().map(|&v| positions[v]).collect(),
+        patch_faces,
+    )?;
     let topology = mesh.topology();
     let (loops, euler) = (
         topology.boundary_loops().len(),
@@ -98,7 +139,8 @@ pub fn cut_to_disk(
         mesh,
         original,
         local,
-        trimmed,
+        faces: kept.to_vec(),
+        trimmed: Trimmed::default(),
     })
 }
 
@@ -115,6 +157,84 @@ fn ear_faces(faces: &[[usize; 3]]) -> Vec<usize> {
                 >= 2
         })
         .collect()
+}
+
+/// The faces on the smaller side of an inner edge joining two boundary vertices, if that side
+/// has at most [`PENINSULA_FRACTION`] of the faces (the first such edge in edge order).
+fn smallest_peninsula(faces: &[[usize; 3]]) -> Vec<usize> {
+    let counts = edge_counts(faces);
+    let mut on_boundary = std::collections::HashSet::new();
+    for (&[a, b], &n) in &counts {
+        if n == 1 {
+            on_boundary.insert(a);
+            on_boundary.insert(b);
+        }
+    }
+    let mut chords: Vec<[usize; 2]> = counts
+        .iter()
+        .filter(|&(&[a, b], &n)| n == 2 && on_boundary.contains(&a) && on_boundary.contains(&b))
+        .map(|(&e, _)| e)
+        .collect();
+    chords.sort_unstable();
+    let limit = (PENINSULA_FRACTION * faces.len() as f64) as usize;
+    for chord in chords {
+        let sides = sides_of(faces, chord);
+        if let Some(small) = sides
+            .into_iter()
+            .filter(|s| s.len() <= limit)
+            .min_by_key(Vec::len)
+        {
+            return small;
+        }
+    }
+    Vec::new()
+}
+
+/// The face components of `faces` when they may not be crossed at the edge `cut`; empty if
+/// the edge does not split them.
+fn sides_of(faces: &[[usize; 3]], cut: [usize; 2]) -> Vec<Vec<usize>> {
+    let mut by_edge: std::collections::HashMap<[usize; 2], Vec<usize>> =
+        std::collections::HashMap::new();
+    for (t, f) in faces.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (f[k], f[(k + 1) % 3]);
+            by_edge.entry([a.min(b), a.max(b)]).or_default().push(t);
+        }
+    }
+    let mut component = vec![usize::MAX; faces.len()];
+    let mut sides = Vec::new();
+    for seed in 0..faces.len() {
+        if component[seed] != usize::MAX {
+            continue;
+        }
+        let id = sides.len();
+        let mut members = vec![seed];
+        component[seed] = id;
+        let mut k = 0;
+        while k < members.len() {
+            let f = faces[members[k]];
+            k += 1;
+            for j in 0..3 {
+                let (a, b) = (f[j], f[(j + 1) % 3]);
+                let e = [a.min(b), a.max(b)];
+                if e == cut {
+                    continue;
+                }
+                for &u in &by_edge[&e] {
+                    if component[u] == usize::MAX {
+                        component[u] = id;
+                        members.push(u);
+                    }
+                }
+            }
+        }
+        sides.push(members);
+    }
+    if sides.len() < 2 {
+        Vec::new()
+    } else {
+        sides
+    }
 }
 
 /// How many faces use each undirected edge `[lo, hi]`.

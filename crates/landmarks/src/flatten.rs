@@ -50,7 +50,7 @@ pub struct FlatteningRepair {
 }
 
 /// Faces whose `|μ|` exceeds this are repaired (the program's outputs stay below 0.95).
-pub const FLATTENING_MAX_ABS_MU: f64 = 0.9;
+pub const FLATTENING_MAX_ABS_MU: f64 = 0.95;
 /// Faces whose Jacobian is below this fraction of the median are repaired.
 pub const MIN_JACOBIAN_RATIO: f64 = 1e-6;
 /// No boundary vertex gets less than this fraction of the mean share of the circle.
@@ -61,7 +61,6 @@ const REBUILDS_PER_ROUND: usize = 5;
 const RESPACING_ROUNDS: usize = 10;
 /// Boundary vertices on either side of a bad face's that are respaced with it.
 const RESPACING_REACH: usize = 2;
-const RESPACING_SWEEPS: usize = 3;
 
 /// Maps a disk-topology mesh onto the unit disk, conformally up to discretization, with the
 /// vertex farthest from the boundary at 0; no face folded, none with `|μ|` above
@@ -112,7 +111,7 @@ pub fn flatten_to_disk(mesh: &TriMesh) -> Result<Flattening, LandmarkError> {
                 repair,
             });
         }
-        let respaced = respace_boundary(mesh, boundary, &bad, &mut angles);
+        let respaced = respace_boundary(mesh, boundary, &bad, &uv, &mut angles);
         if respaced == 0 {
             break;
         }
@@ -176,13 +175,15 @@ fn lowered(mu: C64) -> C64 {
     }
 }
 
-/// Evens out the angles of the boundary vertices within [`RESPACING_REACH`] of a bad face's
-/// boundary vertices (each set to the mean of its neighbours', a few sweeps); returns how
-/// many vertices it touched.
+/// Moves the boundary vertices of bad faces, and those within [`RESPACING_REACH`] of them,
+/// to the angle of the mean of their neighbours' values in `f` (kept between the angles of
+/// the vertices before and after them on the loop): where the boundary measure put a vertex
+/// out of step with the inside of the map, it follows the inside. Returns how many moved.
 fn respace_boundary(
     mesh: &TriMesh,
     boundary: &[usize],
     bad: &[usize],
+    f: &[C64],
     angles: &mut [f64],
 ) -> usize {
     let n = boundary.len();
@@ -200,19 +201,41 @@ fn respace_boundary(
             }
         }
     }
-    // Angles increase along the loop from about 0 to 2π; neighbours across the seam are
-    // read with a turn added or taken away.
-    let angle = |a: &[f64], k: isize| -> f64 {
+    let mut neighbours = vec![Vec::new(); mesh.num_vertices()];
+    for &[a, b] in mesh.topology().edges() {
+        if position[a] != usize::MAX {
+            neighbours[a].push(b);
+        }
+        if position[b] != usize::MAX {
+            neighbours[b].push(a);
+        }
+    }
+    // Angles read along the loop, unwrapped by a turn across the seam.
+    let unwrapped = |a: &[f64], k: isize| -> f64 {
         let wrapped = k.rem_euclid(n as isize) as usize;
         a[wrapped] + 2.0 * PI * (k - wrapped as isize).signum() as f64
     };
-    for _ in 0..RESPACING_SWEEPS {
-        let old = angles.to_vec();
-        for k in (0..n).filter(|&k| chosen[k]) {
-            angles[k] = 0.5 * (angle(&old, k as isize - 1) + angle(&old, k as isize + 1));
+    let old = angles.to_vec();
+    let mut moved = 0;
+    for k in (0..n).filter(|&k| chosen[k]) {
+        let v = boundary[k];
+        let mean: C64 =
+            neighbours[v].iter().map(|&u| f[u]).sum::<C64>() / neighbours[v].len() as f64;
+        if !(mean.norm() > 0.0) {
+            continue;
         }
+        let (before, after) = (
+            unwrapped(&old, k as isize - 1),
+            unwrapped(&old, k as isize + 1),
+        );
+        // The neighbours' direction, as the turn nearest to the old angle.
+        let mut theta = mean.arg();
+        theta += 2.0 * PI * ((old[k] - theta) / (2.0 * PI)).round();
+        let gap = 0.05 * (after - before);
+        angles[k] = theta.clamp(before + gap, after - gap);
+        moved += 1;
     }
-    chosen.iter().filter(|&&c| c).count()
+    moved
 }
 
 /// Angles of the boundary vertices (in loop order) from the harmonic measure seen from

@@ -16,7 +16,7 @@ mod flatten;
 mod matching;
 
 pub use curves::{check_curves, target_positions, trace_curve, Curve};
-pub use disk::{cut_to_disk, Patch, Trimmed};
+pub use disk::{cut_to_disk, patch_of_faces, Patch, Trimmed, PENINSULA_FRACTION};
 pub use error::LandmarkError;
 pub use flatten::{
     flatten_to_disk, Flattening, FlatteningRepair, FLATTENING_MAX_ABS_MU, MIN_JACOBIAN_RATIO,

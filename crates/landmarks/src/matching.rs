@@ -5,7 +5,8 @@
 //! From the flattening, the first map is the quasi-harmonic one: the linear Beltrami solution
 //! with the flattening's own μ (the surface's conformal structure), the region's boundary
 //! kept and every landmark vertex on its target. Where that folds or nearly folds a face, the
-//! map is rebuilt with its μ truncated below [`MATCHING_MAX_ABS_MU`], under the same values,
+//! map is rebuilt with its μ truncated below the cap (the larger of [`MATCHING_MAX_ABS_MU`] and
+//! the start's own largest `|μ|` on the region: a face the start has is not refused), under the same values,
 //! until no face is left above the cap. When the rebuilds do not settle, the targets are
 //! approached in stages (a fraction of the way from where the landmarks are, each stage
 //! settled by the same rebuilds from the last stage's μ), halving a stage that does not settle.
@@ -34,7 +35,7 @@ const REBUILDS_PER_STAGE: usize = 30;
 const SMALLEST_STAGE: f64 = 1.0 / 1024.0;
 
 /// The map on the faces flagged `region` (`F`) that keeps `start` (`V`, a diffeomorphism of
-/// the region with `|μ|` below [`MATCHING_MAX_ABS_MU`]) on the region's boundary, sends each
+/// the region) on the region's boundary, sends each
 /// landmark vertex `(v, target)` exactly to its target, and has no face folded or above the
 /// cap, by the rebuilds and stages of the module doc.
 /// Errors: a landmark off the region's interior, a region that is no manifold mesh, targets
@@ -61,6 +62,7 @@ pub fn match_landmarks(
         goals.push((i, target));
     }
     let mut f: Vec<C64> = original.iter().map(|&v| start[v]).collect();
+    let cap = map_quality(&sub, &f).max_abs_mu.max(MATCHING_MAX_ABS_MU);
     let mut solver = LinearBeltramiSolver::new(&sub, &coefficients(&sub, &f), &fixed)?;
     let (mut reached, mut stage, mut solves, mut stages) = (0.0f64, 1.0f64, 0, 0);
     while reached < 1.0 {
@@ -74,7 +76,7 @@ pub fn match_landmarks(
                 f[i] + (goal - reached) / (1.0 - reached) * (target - f[i])
             };
         }
-        match settle(&sub, &mut solver, &values, &mut solves)? {
+        match settle(&sub, &mut solver, &values, cap, &mut solves)? {
             Some(settled) => {
                 f = settled;
                 reached = goal;
@@ -88,7 +90,7 @@ pub fn match_landmarks(
                     vertex: original[vertex],
                     distance,
                     solves,
-                    max_abs_mu: MATCHING_MAX_ABS_MU,
+                    max_abs_mu: cap,
                 });
             }
         }
@@ -111,31 +113,35 @@ fn settle(
     sub: &TriMesh,
     solver: &mut LinearBeltramiSolver,
     values: &[C64],
+    cap: f64,
     solves: &mut usize,
 ) -> Result<Option<Vec<C64>>, LandmarkError> {
     let mut f = solver.solve(values);
     *solves += 1;
     for _ in 0..REBUILDS_PER_STAGE {
         let q = map_quality(sub, &f);
-        if q.flipped_faces == 0 && q.max_abs_mu <= MATCHING_MAX_ABS_MU {
+        if q.flipped_faces == 0 && q.max_abs_mu <= cap {
             return Ok(Some(f));
         }
-        let mu: Vec<C64> = coefficients(sub, &f).into_iter().map(truncated).collect();
+        let mu: Vec<C64> = coefficients(sub, &f)
+            .into_iter()
+            .map(|m| truncated(m, TRUNCATION * cap))
+            .collect();
         *solver = solver.with_mu(sub, &mu)?;
         f = solver.solve(values);
         *solves += 1;
     }
     let q = map_quality(sub, &f);
-    Ok((q.flipped_faces == 0 && q.max_abs_mu <= MATCHING_MAX_ABS_MU).then_some(f))
+    Ok((q.flipped_faces == 0 && q.max_abs_mu <= cap).then_some(f))
 }
 
 fn coefficients(sub: &TriMesh, f: &[C64]) -> Vec<C64> {
     differentials(sub, f).iter().map(|d| d.mu()).collect()
 }
 
-/// `μ` with its modulus cut to [`TRUNCATION`] × the cap (0 where it is not finite).
-fn truncated(mu: C64) -> C64 {
-    let (r, cap) = (mu.norm(), TRUNCATION * MATCHING_MAX_ABS_MU);
+/// `μ` with its modulus cut to `cap` (0 where it is not finite).
+fn truncated(mu: C64, cap: f64) -> C64 {
+    let r = mu.norm();
     if !r.is_finite() {
         C64::new(0.0, 0.0)
     } else if r > cap {

@@ -108,12 +108,12 @@ pub struct LocalSolution {
 pub enum UnitError {
     #[error("subproblem {0}: its region is not a valid mesh: {1}")]
     Region(usize, MeshError),
-    #[error("subproblem {unit}{}: {source}", curve_note(.curve))]
+    #[error("subproblem {unit}{}: {cause}", curve_note(.curve))]
     Matching {
         unit: usize,
         /// The curve, and the position along it of the vertex, the error is about.
         curve: Option<(String, usize, usize)>,
-        source: LandmarkError,
+        cause: LandmarkError,
     },
 }
 
@@ -155,8 +155,8 @@ pub fn solve_unit(unit: &Unit) -> Result<LocalSolution, UnitError> {
 }
 
 /// The matching's error, with the curve of the vertex it names.
-fn matching_error(unit: &Unit, source: LandmarkError) -> UnitError {
-    let vertex = match source {
+fn matching_error(unit: &Unit, cause: LandmarkError) -> UnitError {
+    let vertex = match cause {
         LandmarkError::Unreachable { vertex, .. } | LandmarkError::LandmarkOffRegion(vertex) => {
             Some(vertex)
         }
@@ -171,7 +171,7 @@ fn matching_error(unit: &Unit, source: LandmarkError) -> UnitError {
     UnitError::Matching {
         unit: unit.id,
         curve,
-        source,
+        cause,
     }
 }
 
