@@ -64,7 +64,10 @@ impl Default for BandOptions {
             tv: flow.tv,
             max_iterations: flow.max_iterations,
             stall_tolerance: flow.stall_tolerance,
-            step: flow.step,
+            step: StepOptions {
+                max_abs_mu: crate::assemble::MAX_ABS_MU,
+                ..flow.step
+            },
         }
     }
 }

@@ -173,13 +173,26 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
                 band_vertices: Vec::new(),
             }],
         },
-        Mode::Stitched => plan(
-            &patch.mesh,
-            &flat.uv,
-            &curves,
-            job.groups.as_deref(),
-            job.region_radius,
-        )?,
+        Mode::Stitched => {
+            let displacements: Vec<f64> = planned
+                .iter()
+                .map(|c| {
+                    c.vertices
+                        .iter()
+                        .zip(&c.targets)
+                        .map(|(&v, &[x, y])| (flat.uv[v] - C64::new(x, y)).norm())
+                        .fold(0.0, f64::max)
+                })
+                .collect();
+            plan(
+                &patch.mesh,
+                &flat.uv,
+                &curves,
+                &displacements,
+                job.groups.as_deref(),
+                job.region_radius,
+            )?
+        }
     };
     let units = split
         .subproblems

@@ -16,6 +16,9 @@ pub struct StepOptions {
     pub threshold_fraction: f64,
     /// Cap on the step when no face ever folds along the direction (`t_thr = ∞`).
     pub max_step: f64,
+    /// `t_thr` is the first time a face reaches this `|μ|` (1: the time it folds). Below 1,
+    /// no step takes a face there from below.
+    pub max_abs_mu: f64,
     /// The evaluation of the direction's Cauchy sums.
     pub cauchy: CauchyOptions,
 }
@@ -25,6 +28,7 @@ impl Default for StepOptions {
         Self {
             threshold_fraction: 0.5,
             max_step: 1e3,
+            max_abs_mu: 1.0,
             cauchy: CauchyOptions::default(),
         }
     }
@@ -35,7 +39,8 @@ impl Default for StepOptions {
 pub struct AdaptiveStep {
     /// The step taken (0 if no step lowers the energy).
     pub t: f64,
-    /// First time a face's Jacobian vanishes along the direction (`∞` if never).
+    /// First time a face's `|μ|` reaches `max_abs_mu` (its Jacobian vanishes, for a face
+    /// already past it) along the direction (`∞` if never).
     pub t_threshold: f64,
     /// `E(0) = Σ_T w_T |μ(f)_T − μ_T|²`.
     pub energy_before: f64,
@@ -55,9 +60,9 @@ impl FaceLine {
         (self.at.fzbar + t * self.slope.fzbar) / (self.at.fz + t * self.slope.fz)
     }
 
-    /// Smallest `t > 0` with `J(t) = |a(t)|² − |b(t)|² = 0`, `∞` if none.
-    fn first_fold(&self) -> f64 {
-        first_reach(self.at, self.slope, 1.0)
+    /// Smallest `t > 0` with `|μ(t)| = max_abs_mu` (with 1: `J(t) = 0`), `∞` if none.
+    fn first_reach(&self, max_abs_mu: f64) -> f64 {
+        first_reach(self.at, self.slope, max_abs_mu)
     }
 }
 
@@ -88,7 +93,15 @@ pub fn adaptive_step(
     };
     let t_threshold = lines
         .iter()
-        .map(FaceLine::first_fold)
+        .map(|line| {
+            // A face already past the cap is only kept from folding.
+            let cap = if line.sigma(0.0).norm() < options.max_abs_mu {
+                options.max_abs_mu
+            } else {
+                1.0
+            };
+            line.first_reach(cap)
+        })
         .fold(f64::INFINITY, f64::min);
     let energy_before = energy(0.0);
     let cap = (options.threshold_fraction * t_threshold).min(options.max_step);

@@ -7,8 +7,8 @@ use bhf_flow::{
     StepOptions,
 };
 use bhf_mesh::{
-    beltrami_coefficients, count_flipped, differentials, DirichletError, LinearBeltramiSolver,
-    TriMesh, C64,
+    beltrami_coefficients, count_flipped, differentials, map_quality, DirichletError,
+    LinearBeltramiSolver, TriMesh, C64,
 };
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -60,8 +60,9 @@ pub enum Initialization {
     /// The harmonic start folded this many faces: the loop started from the affine map that
     /// best fits `f0` on the known vertices and restored the known values progressively.
     Affine { harmonic_flipped_faces: usize },
-    /// The linear Beltrami start folded this many faces: the loop started from the map the
-    /// caller gave ([`inpaint_from`]).
+    /// The linear Beltrami start folded this many faces (or, counted as 1, none but one
+    /// passed the step's `max_abs_mu`): the loop started from the map the caller gave
+    /// ([`inpaint_from`]).
     Given {
         linear_beltrami_flipped_faces: usize,
     },
@@ -269,7 +270,15 @@ fn flow_inpainting(
         fixed,
     } = problem;
     let restorer = Restorer::new(mesh, &known)?;
-    let (mut f, initialization) = initial_map(mesh, f0, &known, &target, &restorer, start)?;
+    let (mut f, initialization) = initial_map(
+        mesh,
+        f0,
+        &known,
+        &target,
+        &restorer,
+        start,
+        options.step.max_abs_mu,
+    )?;
     let initial = mu_residual_l2(mesh, &f, &target);
     let (mut history, mut residual): (Vec<InpaintRecord>, f64) = (Vec::new(), initial);
     let clock = Instant::now();
@@ -434,9 +443,10 @@ fn default_fixed(mesh: &TriMesh, known: &[bool]) -> FixedPoints {
 }
 
 /// The first of these that folds nothing: the linear Beltrami solution with the target μ
-/// and `f0` on the known vertices (it reproduces `f0` exactly where the target is `μ(f0)`),
-/// the `given` start, the harmonic extension of `f0`, and on a planar domain the affine map
-/// that best fits `f0` on the known vertices.
+/// and `f0` on the known vertices (it reproduces `f0` exactly where the target is `μ(f0)`;
+/// it must also keep every face's `|μ|` up to `max_abs_mu`), the `given` start, the harmonic
+/// extension of `f0`, and on a planar domain the affine map that best fits `f0` on the known
+/// vertices.
 fn initial_map(
     mesh: &TriMesh,
     f0: &[C64],
@@ -444,11 +454,17 @@ fn initial_map(
     target: &[C64],
     restorer: &Restorer,
     given: Option<&[C64]>,
+    max_abs_mu: f64,
 ) -> Result<(Vec<C64>, Initialization), InpaintError> {
     let linear = linear_beltrami_map(mesh, f0, known, target).ok();
-    let linear_flipped = linear
-        .as_ref()
-        .map_or(usize::MAX, |m| count_flipped(mesh, m));
+    let linear_flipped = linear.as_ref().map_or(usize::MAX, |m| {
+        let q = map_quality(mesh, m);
+        if max_abs_mu < 1.0 && q.max_abs_mu > max_abs_mu {
+            q.flipped_faces.max(1)
+        } else {
+            q.flipped_faces
+        }
+    });
     if let Some(map) = linear.filter(|_| linear_flipped == 0) {
         return Ok((map, Initialization::LinearBeltrami));
     }

@@ -52,16 +52,23 @@ pub struct Plan {
 /// from its curves. Between there and the region's edge the map is inpainted.
 pub const CORE_FRACTION: f64 = 0.5;
 
+/// How much room a curve's region gives its straightening: the region reaches this many
+/// times the curve's largest displacement (target − flattening) beyond it, at least.
+pub const REACH_PER_DISPLACEMENT: f64 = 2.0;
+
 /// Groups `curves` (as given by `groups`, curve indices per group, or else by proximity in
-/// the disk: curves closer than `2 · radius` share a subproblem) and gives each group the
-/// faces that have a vertex within `radius` (disk distance) of its curves and no nearer
-/// vertex of another group's; regions that would touch themselves at a vertex get the faces
-/// around it, or lose the smaller fans there. `mesh`: the patch; `uv`: disk position of every
-/// vertex.
+/// the disk: curves closer than `2 · radius` share a subproblem) and gives each
+/// group the faces that have a vertex within its reach (disk distance) of its curves and no
+/// relatively nearer vertex of another group's; regions that would touch themselves at a
+/// vertex get the faces around it, or lose the smaller fans there. A curve's reach is
+/// `radius`, or [`REACH_PER_DISPLACEMENT`] × its largest displacement (`displacements`, one
+/// per curve) if more; a group's is its curves' largest. `mesh`: the patch; `uv`: disk
+/// position of every vertex.
 pub fn plan(
     mesh: &TriMesh,
     uv: &[C64],
     curves: &[Curve],
+    displacements: &[f64],
     groups: Option<&[Vec<usize>]>,
     radius: f64,
 ) -> Result<Plan, PlanError> {
@@ -71,22 +78,25 @@ pub fn plan(
     if !(radius > 0.0 && radius.is_finite()) {
         return Err(PlanError::BadRadius(radius));
     }
+    let reach: Vec<f64> = displacements
+        .iter()
+        .map(|&d| radius.max(REACH_PER_DISPLACEMENT * d))
+        .collect();
     let groups = match groups {
         Some(g) => check_groups(curves, g)?,
         None => group_by_proximity(uv, curves, 2.0 * radius),
     };
-    let nearest = NearestCurve::new(uv, curves, &groups);
-    let owner: Vec<Option<usize>> = (0..mesh.num_faces())
+    let nearest = NearestCurve::new(uv, curves, &groups, &reach);
+    let relative: Vec<Option<(usize, f64)>> = uv.iter().map(|&z| nearest.owner(z)).collect();
+    let mut owner: Vec<Option<usize>> = (0..mesh.num_faces())
         .map(|t| {
             mesh.faces()[t]
                 .iter()
-                .map(|&v| nearest.at(uv[v]))
+                .filter_map(|&v| relative[v])
                 .min_by(|a, b| a.1.total_cmp(&b.1))
-                .filter(|&(_, d)| d < radius)
                 .map(|(g, _)| g)
         })
         .collect();
-    let mut owner = owner;
     let stars = vertex_stars(mesh);
     let on_boundary = mesh.topology().boundary_vertex_mask();
     groups
@@ -99,7 +109,7 @@ pub fn plan(
                 inside[t] = true;
             }
             check_inside(&stars, uv, curves, id, &group, &inside, &nearest)?;
-            let band_vertices = band(&stars, &on_boundary, uv, &inside, &nearest, id, radius);
+            let band_vertices = band(&stars, &on_boundary, uv, &inside, &nearest, id);
             Ok(Subproblem {
                 id,
                 curves: group,
@@ -111,53 +121,68 @@ pub fn plan(
         .map(|subproblems| Plan { subproblems })
 }
 
-/// The curve vertices of every group in an R-tree: the group and distance of the nearest.
+/// Each group's curve vertices in an R-tree of its own, and the group's reach.
 struct NearestCurve {
-    tree: RTree<GeomWithData<[f64; 2], (usize, usize)>>,
+    groups: Vec<(RTree<GeomWithData<[f64; 2], usize>>, f64)>,
 }
 
 impl NearestCurve {
-    fn new(uv: &[C64], curves: &[Curve], groups: &[Vec<usize>]) -> Self {
-        let points = groups
-            .iter()
-            .enumerate()
-            .flat_map(|(g, group)| {
-                group.iter().flat_map(move |&c| {
-                    curves[c]
-                        .vertices
-                        .iter()
-                        .map(move |&v| GeomWithData::new([uv[v].re, uv[v].im], (g, c)))
-                })
-            })
-            .collect();
+    fn new(uv: &[C64], curves: &[Curve], groups: &[Vec<usize>], reach: &[f64]) -> Self {
         Self {
-            tree: RTree::bulk_load(points),
+            groups: groups
+                .iter()
+                .map(|group| {
+                    let points = group
+                        .iter()
+                        .flat_map(|&c| {
+                            curves[c]
+                                .vertices
+                                .iter()
+                                .map(move |&v| GeomWithData::new([uv[v].re, uv[v].im], c))
+                        })
+                        .collect();
+                    let r = group.iter().map(|&c| reach[c]).fold(0.0, f64::max);
+                    (RTree::bulk_load(points), r)
+                })
+                .collect(),
         }
     }
 
-    /// The group of the curve vertex nearest to `z`, and its distance.
-    fn at(&self, z: C64) -> (usize, f64) {
-        self.tree
-            .nearest_neighbor_iter_with_distance_2([z.re, z.im])
-            .next()
-            .map(|(p, d2)| (p.data.0, d2.sqrt()))
-            .expect("curves have vertices")
+    /// The group whose curves are relatively nearest to `z` (distance over the group's
+    /// reach), and that ratio, if it is below 1.
+    fn owner(&self, z: C64) -> Option<(usize, f64)> {
+        (0..self.groups.len())
+            .map(|g| (g, self.to_group(z, g) / self.groups[g].1))
+            .filter(|&(_, r)| r < 1.0)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
     }
 
-    /// The curve of another group than `g` nearest to `z`.
+    /// The curve of another group than `g` relatively nearest to `z`.
     fn nearest_of_other_group(&self, z: C64, g: usize) -> Option<usize> {
-        self.tree
-            .nearest_neighbor_iter([z.re, z.im])
-            .find(|p| p.data.0 != g)
-            .map(|p| p.data.1)
+        (0..self.groups.len())
+            .filter(|&h| h != g)
+            .filter_map(|h| {
+                let (tree, r) = &self.groups[h];
+                let p = tree.nearest_neighbor([z.re, z.im])?;
+                let d = (C64::new(p.geom()[0], p.geom()[1]) - z).norm() / r;
+                Some((p.data, d))
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(c, _)| c)
     }
 
     /// Distance from `z` to the nearest vertex of group `g`'s curves.
     fn to_group(&self, z: C64, g: usize) -> f64 {
-        self.tree
-            .nearest_neighbor_iter_with_distance_2([z.re, z.im])
-            .find(|(p, _)| p.data.0 == g)
-            .map_or(f64::INFINITY, |(_, d2)| d2.sqrt())
+        self.groups[g]
+            .0
+            .nearest_neighbor([z.re, z.im])
+            .map_or(f64::INFINITY, |p| {
+                (C64::new(p.geom()[0], p.geom()[1]) - z).norm()
+            })
+    }
+
+    fn reach(&self, g: usize) -> f64 {
+        self.groups[g].1
     }
 }
 
@@ -301,7 +326,7 @@ fn check_inside(
     Ok(())
 }
 
-/// The region's inside vertices farther than [`CORE_FRACTION`] × `radius` from group `id`'s
+/// The region's inside vertices farther than [`CORE_FRACTION`] × its reach from group `id`'s
 /// curves.
 fn band(
     stars: &[Vec<usize>],
@@ -310,11 +335,11 @@ fn band(
     inside: &[bool],
     nearest: &NearestCurve,
     id: usize,
-    radius: f64,
 ) -> Vec<usize> {
+    let core = CORE_FRACTION * nearest.reach(id);
     (0..stars.len())
         .filter(|&v| !on_boundary[v] && stars[v].iter().all(|&t| inside[t]))
-        .filter(|&v| nearest.to_group(uv[v], id) > CORE_FRACTION * radius)
+        .filter(|&v| nearest.to_group(uv[v], id) > core)
         .collect()
 }
 
@@ -413,7 +438,7 @@ mod tests {
     fn proximity_groups_near_curves_into_disjoint_manifold_regions_with_bands() {
         let (mesh, curves) = setup();
         let uv = mesh.source_points();
-        let p = plan(&mesh, &uv, &curves, None, 0.15).unwrap();
+        let p = plan(&mesh, &uv, &curves, &[0.0; 3], None, 0.15).unwrap();
         assert_eq!(
             p.subproblems
                 .iter()
@@ -446,7 +471,7 @@ mod tests {
         let (mesh, curves) = setup();
         let uv = mesh.source_points();
         let split = vec![vec![0], vec![1], vec![2]];
-        let p = plan(&mesh, &uv, &curves, Some(&split), 0.15).unwrap();
+        let p = plan(&mesh, &uv, &curves, &[0.0; 3], Some(&split), 0.15).unwrap();
         owners(&mesh, &p);
         // Too close for their own regions: a vertex of `a` would sit on the edge of its region.
         let touching = vec![
@@ -457,7 +482,15 @@ mod tests {
             },
         ];
         assert_eq!(
-            plan(&mesh, &uv, &touching, Some(&[vec![0], vec![1]]), 0.15).unwrap_err(),
+            plan(
+                &mesh,
+                &uv,
+                &touching,
+                &[0.0; 2],
+                Some(&[vec![0], vec![1]]),
+                0.15
+            )
+            .unwrap_err(),
             PlanError::CurveOnRegionEdge("a".into(), "beside".into())
         );
     }
@@ -488,7 +521,7 @@ mod tests {
             })
             .collect();
         assert_eq!(first_pinched(&mesh, &raw), Some(v(-0.2, 0.0)));
-        let p = plan(&mesh, &uv, &curves, Some(&groups), 0.1).unwrap();
+        let p = plan(&mesh, &uv, &curves, &[0.0; 2], Some(&groups), 0.1).unwrap();
         let region = &p.subproblems[0].region_faces;
         assert_eq!(first_pinched(&mesh, region), None);
         assert!(
@@ -515,27 +548,27 @@ mod tests {
         let uv = mesh.source_points();
         let groups = vec![vec![0, 1], vec![1, 2]];
         assert_eq!(
-            plan(&mesh, &uv, &curves, Some(&groups), 0.1).unwrap_err(),
+            plan(&mesh, &uv, &curves, &[0.0; 3], Some(&groups), 0.1).unwrap_err(),
             PlanError::OverlappingGroups("b".into(), 0, 1)
         );
         let missing = vec![vec![0, 1]];
         assert_eq!(
-            plan(&mesh, &uv, &curves, Some(&missing), 0.1).unwrap_err(),
+            plan(&mesh, &uv, &curves, &[0.0; 3], Some(&missing), 0.1).unwrap_err(),
             PlanError::Ungrouped("c".into())
         );
         let out = vec![vec![0, 1, 2, 7]];
         assert!(matches!(
-            plan(&mesh, &uv, &curves, Some(&out), 0.1),
+            plan(&mesh, &uv, &curves, &[0.0; 3], Some(&out), 0.1),
             Err(PlanError::CurveOutOfRange { index: 7, .. })
         ));
         for radius in [0.0, -1.0, f64::NAN] {
             assert!(matches!(
-                plan(&mesh, &uv, &curves, None, radius),
+                plan(&mesh, &uv, &curves, &[0.0; 3], None, radius),
                 Err(PlanError::BadRadius(_))
             ));
         }
         assert_eq!(
-            plan(&mesh, &uv, &[], None, 0.1).unwrap_err(),
+            plan(&mesh, &uv, &[], &[], None, 0.1).unwrap_err(),
             PlanError::NoCurves
         );
     }

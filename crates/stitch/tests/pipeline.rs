@@ -16,7 +16,15 @@ fn two_subproblems_stitch_into_one_fold_free_map_with_exact_landmarks() {
         trace_curve(&mesh, &flat, v(-0.7, 0.1), v(-0.2, 0.2), "b").unwrap(),
         trace_curve(&mesh, &flat, v(0.2, -0.5), v(0.6, -0.2), "c").unwrap(),
     ];
-    let p = plan(&mesh, &uv, &curves, Some(&[vec![0, 1], vec![2]]), 0.15).unwrap();
+    let p = plan(
+        &mesh,
+        &uv,
+        &curves,
+        &[0.0; 3],
+        Some(&[vec![0, 1], vec![2]]),
+        0.15,
+    )
+    .unwrap();
     let units: Vec<Unit> = p
         .subproblems
         .iter()
