@@ -603,6 +603,125 @@ fn the_main_job_refuses_bad_landmarks_and_groups() {
     }
 }
 
+/// The fsaverage5 white surface's triangles and the medial-wall flags (thickness 0).
+fn fsaverage5() -> (Vec<[usize; 3]>, Vec<bool>) {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/fsaverage5");
+    let white = bhf_io::read_surface(Path::new(&format!("{root}/white_left.gii.gz"))).unwrap();
+    let thick = bhf_io::read_vertex_data(Path::new(&format!("{root}/thick_left.gii.gz"))).unwrap();
+    let wall = thick[0].values.iter().map(|&t| t == 0.0).collect();
+    (white.triangles, wall)
+}
+
+/// The fewest-edges path from `a` to `b` (breadth first, lowest ids first).
+fn edge_path(triangles: &[[usize; 3]], a: usize, b: usize) -> Vec<usize> {
+    let n = triangles.iter().flatten().max().unwrap() + 1;
+    let mut next = vec![Vec::new(); n];
+    for t in triangles {
+        for k in 0..3 {
+            next[t[k]].push(t[(k + 1) % 3]);
+            next[t[(k + 1) % 3]].push(t[k]);
+        }
+    }
+    let mut previous = vec![usize::MAX; n];
+    let mut queue = std::collections::VecDeque::from([a]);
+    previous[a] = a;
+    while let Some(v) = queue.pop_front() {
+        let mut around = next[v].clone();
+        around.sort_unstable();
+        for u in around {
+            if previous[u] == usize::MAX {
+                previous[u] = v;
+                queue.push_back(u);
+            }
+        }
+    }
+    let mut path = vec![b];
+    while *path.last().unwrap() != a {
+        path.push(previous[*path.last().unwrap()]);
+    }
+    path.reverse();
+    path
+}
+
+#[test]
+fn vertex_list_curves_follow_the_subdivided_edges() {
+    let (triangles, _) = fsaverage5();
+    let path = edge_path(&triangles, 7692, 8268);
+    let dir = tempfile::tempdir().unwrap();
+    let list = format!("vertices = {path:?}");
+    let config = cortex_config(
+        dir.path(),
+        &[
+            ("trace = [7692, 8268]", &list),
+            ("mode = \"stitched\"", "mode = \"stitched\"\nsubdivide = 1"),
+        ],
+    );
+    let s = bhf_ok(&["run", path_str(&config)]);
+    assert!(s["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
+    // Each edge of the list gains its midpoint.
+    assert_eq!(s["curves"][0]["vertices"], 2 * path.len() - 1);
+    assert_eq!(s["map"]["distortion"]["white"]["flipped_faces"], 0);
+}
+
+#[test]
+fn a_curve_around_one_triangle_is_refused_by_name() {
+    let (triangles, wall) = fsaverage5();
+    let t = triangles
+        .iter()
+        .find(|t| t.iter().all(|&v| !wall[v]) && t[0] > 3000)
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let list = format!("vertices = [{}, {}, {}]", t[0], t[1], t[2]);
+    let config = cortex_config(dir.path(), &[("trace = [7692, 8268]", &list)]);
+    let out = bhf(&["run", path_str(&config)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("curve sulcus_a") && stderr.contains("corners of one triangle"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.lines().filter(|l| l.starts_with("error")).count(), 1);
+    assert!(!dir.path().join("out").exists());
+}
+
+#[test]
+fn a_curve_next_to_the_cut_maps_without_folds_or_is_refused_by_name() {
+    // Curves starting one edge from the medial wall, at a few places along it.
+    let (triangles, wall) = fsaverage5();
+    let mut starts: Vec<usize> = triangles
+        .iter()
+        .filter(|t| t.iter().any(|&v| wall[v]))
+        .flat_map(|t| t.iter().copied().filter(|&v| !wall[v]))
+        .collect();
+    starts.sort_unstable();
+    starts.dedup();
+    for &start in starts.iter().step_by(starts.len() / 3).take(3) {
+        // Six edges away from the wall-side start, inward.
+        let end = (0..triangles.len())
+            .flat_map(|t| triangles[t])
+            .filter(|&v| !wall[v])
+            .find(|&v| edge_path(&triangles, start, v).len() == 7)
+            .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let trace = format!("trace = [{start}, {end}]");
+        let config = cortex_config(dir.path(), &[("trace = [7692, 8268]", &trace)]);
+        let out = bhf(&["run", path_str(&config)]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        if out.status.success() {
+            let s = json(&out.stdout);
+            assert_eq!(
+                s["map"]["distortion"]["white"]["flipped_faces"], 0,
+                "{start}"
+            );
+            assert!(s["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
+        } else {
+            assert_eq!(out.status.code(), Some(1), "{start}: {stderr}");
+            assert!(stderr.contains("curve sulcus_a"), "{start}: {stderr}");
+            assert_eq!(stderr.lines().filter(|l| l.starts_with("error")).count(), 1);
+        }
+    }
+}
+
 /// A map file on the regular grid of `n` cells: the point arrays `f` (the map of each point
 /// `[x, y]`) and `unknown` (1 where `hole` holds).
 fn grid_map_file(
