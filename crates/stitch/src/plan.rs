@@ -121,9 +121,12 @@ pub fn plan(
         .map(|subproblems| Plan { subproblems })
 }
 
+/// Disk positions of curve vertices, each with its curve.
+type CurveTree = RTree<GeomWithData<[f64; 2], usize>>;
+
 /// Each group's curve vertices in an R-tree of its own, and the group's reach.
 struct NearestCurve {
-    groups: Vec<(RTree<GeomWithData<[f64; 2], usize>>, f64)>,
+    groups: Vec<(CurveTree, f64)>,
 }
 
 impl NearestCurve {
