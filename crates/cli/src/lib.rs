@@ -52,6 +52,13 @@ pub enum Command {
     Refine(commands::refine::RefineArgs),
     /// Run a job from its config file (configs/ has worked examples).
     Run(commands::run::RunArgs),
+    /// The main job's first stage for a workflow engine: read, cut, flatten, trace, plan;
+    /// write the work folder (plan.bin, units/K.bin, manifest.json).
+    Plan(commands::work::PlanArgs),
+    /// Solve one unit of a work folder (one subproblem's landmark matching).
+    Solve(commands::work::SolveArgs),
+    /// Assemble a work folder's solutions into the main job's outputs (as `bhf run` writes).
+    Assemble(commands::work::AssembleArgs),
     /// Time the dense BHF direction on regular grids, one thread and all threads.
     Bench(commands::bench::BenchArgs),
     /// Tell what a mesh or data file holds: format, counts, arrays, topology.
@@ -76,6 +83,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Inpaint(args) => commands::inpaint::run(&args),
         Command::Refine(args) => commands::refine::run(&args),
         Command::Run(args) => commands::run::run(&args),
+        Command::Plan(args) => commands::work::plan(&args),
+        Command::Solve(args) => commands::work::solve(&args),
+        Command::Assemble(args) => commands::work::assemble(&args),
         Command::Bench(args) => commands::bench::run(&args),
         Command::Inspect(args) => commands::inspect::run(&args),
     }

@@ -21,6 +21,8 @@ use std::time::Instant;
 pub struct Prepared {
     /// SHA-256 of the config and the inputs: the plan's id.
     pub digest: [u8; 32],
+    /// The config's output folder, where `bhf assemble` writes by default.
+    pub output_dir: String,
     pub mode: Mode,
     pub flattened: SurfaceKind,
     pub display: SurfaceKind,
@@ -213,6 +215,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
     lap("plan", &mut clock);
     let prepared = Prepared {
         digest: inputs.digest,
+        output_dir: shown(&job.output_dir),
         mode: job.mode,
         flattened,
         display,

@@ -1,44 +1,63 @@
 //! The main job in one process: read, prepare, solve every unit in parallel (results streamed
-//! as they finish), assemble, write.
+//! as they finish), assemble, write; and the part after the solves that `bhf assemble` shares.
 
 use crate::assemble::{assemble_map, measure};
 use crate::inputs::read_inputs;
 use crate::job::CortexJob;
 use crate::outputs::write_outputs;
-use crate::prepare::prepare;
+use crate::prepare::{prepare, Prepared};
 use crate::summary::Summary;
 use anyhow::Result;
-use bhf_stitch::solve_units;
+use bhf_stitch::{solve_units, LocalSolution};
+use std::path::Path;
 use std::time::Instant;
 
 /// Runs `job` (its config's text is `config`) and returns its summary; `on_unit` hears of
 /// each unit as it is solved (id, seconds). The summary is not written here.
-pub fn run(job: &CortexJob, config: &[u8], mut on_unit: impl FnMut(usize, f64)) -> Result<Summary> {
-    let mut clock = Instant::now();
+pub fn run(
+    job: &CortexJob,
+    config: &[u8],
+    mut on_unit: impl FnMut(usize, f64),
+) -> Result<Summary> {
+    let clock = Instant::now();
     let inputs = read_inputs(job, config)?;
     let read = clock.elapsed().as_secs_f64();
     let (mut prepared, units) = prepare(job, &inputs)?;
     prepared.stages.insert(0, ("read".into(), read));
-    clock = Instant::now();
+    let clock = Instant::now();
     let solutions = solve_units(&units, |s| on_unit(s.id, s.seconds))?;
     let solve = clock.elapsed().as_secs_f64();
-    clock = Instant::now();
-    let outcome = assemble_map(&prepared, &solutions)?;
-    let assemble = clock.elapsed().as_secs_f64();
-    clock = Instant::now();
-    let distortion = measure(&prepared, &outcome);
-    let measured = clock.elapsed().as_secs_f64();
-    clock = Instant::now();
-    let outputs = write_outputs(&job.output_dir, &prepared, &outcome)?;
+    finish(&prepared, &solutions, solve, &job.output_dir)
+}
+
+/// Everything after the solves: assembly, the checks, the distortion figures, the files in
+/// `output_dir`, the summary. `solve` is the solves' seconds.
+pub fn finish(
+    prepared: &Prepared,
+    solutions: &[LocalSolution],
+    solve: f64,
+    output_dir: &Path,
+) -> Result<Summary> {
+    let mut clock = Instant::now();
+    let lap = |clock: &mut Instant| {
+        let seconds = clock.elapsed().as_secs_f64();
+        *clock = Instant::now();
+        seconds
+    };
+    let outcome = assemble_map(prepared, solutions)?;
+    let assemble = lap(&mut clock);
+    let distortion = measure(prepared, &outcome);
+    let measured = lap(&mut clock);
+    let outputs = write_outputs(output_dir, prepared, &outcome)?;
     let stages = vec![
         ("solve".to_string(), solve),
         ("assemble".to_string(), assemble),
         ("measure".to_string(), measured),
-        ("write".to_string(), clock.elapsed().as_secs_f64()),
+        ("write".to_string(), lap(&mut clock)),
     ];
     Ok(Summary::new(
-        &prepared,
-        &solutions,
+        prepared,
+        solutions,
         &outcome,
         &distortion,
         &stages,

@@ -51,7 +51,8 @@ fn two_subproblems_stitch_into_one_fold_free_map_with_exact_landmarks() {
         .collect();
     // Units survive the trip through the codec unchanged.
     for unit in &units {
-        assert_eq!(&codec::decode::<Unit>(&codec::encode(unit)).unwrap(), unit);
+        let bytes = codec::encode(codec::Kind::Unit, &[1; 32], unit);
+        assert_eq!(codec::decode::<Unit>(&bytes, codec::Kind::Unit).unwrap(), ([1; 32], unit.clone()));
     }
     let mut streamed = 0;
     let solutions = solve_units(&units, |_| streamed += 1).unwrap();

@@ -5,3 +5,4 @@ pub mod inspect;
 pub mod reconstruct;
 pub mod refine;
 pub mod run;
+pub mod work;
