@@ -34,4 +34,6 @@ pub use prepare::{prepare, FlatteningReport, PlannedCurve, Prepared, TrimmedFace
 pub use run::{finish, run};
 pub use subdivision::Subdivision;
 pub use summary::{hex, Quality, Summary};
-pub use work::{assemble_dir, plan_to_dir, solve_file, FileEntry, Manifest, SolveReport, UnitEntry};
+pub use work::{
+    assemble_dir, plan_to_dir, solve_file, FileEntry, Manifest, SolveReport, UnitEntry,
+};

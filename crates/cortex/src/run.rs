@@ -14,11 +14,7 @@ use std::time::Instant;
 
 /// Runs `job` (its config's text is `config`) and returns its summary; `on_unit` hears of
 /// each unit as it is solved (id, seconds). The summary is not written here.
-pub fn run(
-    job: &CortexJob,
-    config: &[u8],
-    mut on_unit: impl FnMut(usize, f64),
-) -> Result<Summary> {
+pub fn run(job: &CortexJob, config: &[u8], mut on_unit: impl FnMut(usize, f64)) -> Result<Summary> {
     let clock = Instant::now();
     let inputs = read_inputs(job, config)?;
     let read = clock.elapsed().as_secs_f64();

@@ -64,7 +64,13 @@ pub fn plan_to_dir(job: &CortexJob, config: &[u8], dir: &Path) -> Result<Manifes
     let units = units
         .iter()
         .map(|unit| {
-            let file = write_work(dir, &format!("units/{}.bin", unit.id), Kind::Unit, &id, unit)?;
+            let file = write_work(
+                dir,
+                &format!("units/{}.bin", unit.id),
+                Kind::Unit,
+                &id,
+                unit,
+            )?;
             Ok(UnitEntry {
                 id: unit.id,
                 curves: unit.curves.iter().map(|c| c.name.clone()).collect(),

@@ -52,7 +52,10 @@ fn two_subproblems_stitch_into_one_fold_free_map_with_exact_landmarks() {
     // Units survive the trip through the codec unchanged.
     for unit in &units {
         let bytes = codec::encode(codec::Kind::Unit, &[1; 32], unit);
-        assert_eq!(codec::decode::<Unit>(&bytes, codec::Kind::Unit).unwrap(), ([1; 32], unit.clone()));
+        assert_eq!(
+            codec::decode::<Unit>(&bytes, codec::Kind::Unit).unwrap(),
+            ([1; 32], unit.clone())
+        );
     }
     let mut streamed = 0;
     let solutions = solve_units(&units, |_| streamed += 1).unwrap();
