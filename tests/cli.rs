@@ -603,6 +603,97 @@ fn the_main_job_refuses_bad_landmarks_and_groups() {
     }
 }
 
+/// Asserts that `args` exits with 1 and one error line holding every one of `expect`.
+fn assert_fails_with(args: &[&str], expect: &[&str]) {
+    let out = bhf(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error")).collect();
+    assert_eq!(errors.len(), 1, "{stderr}");
+    for e in expect {
+        assert!(errors[0].contains(e), "{e}: {stderr}");
+    }
+}
+
+#[test]
+fn plan_solve_assemble_refuse_bad_work_files_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = cortex_config(dir.path(), &[]);
+    let work = dir.path().join("work");
+    let ok = bhf(&["plan", path_str(&config), "--work", path_str(&work)]);
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    let manifest = json(&std::fs::read(work.join("manifest.json")).unwrap());
+    assert_eq!(manifest["units"].as_array().unwrap().len(), 2);
+    let unit = work.join("units/0.bin");
+    let bytes = std::fs::read(&unit).unwrap();
+    assert_eq!(manifest["units"][0]["bytes"], bytes.len());
+    let solution = dir.path().join("solution.bin");
+    let bad = dir.path().join("bad.bin");
+    let cases: [(Vec<u8>, &str); 4] = [
+        (bytes[..bytes.len() / 2].to_vec(), "truncated"),
+        (
+            [&bytes[..4], &9u32.to_le_bytes(), &bytes[8..]].concat(),
+            "format version 9",
+        ),
+        (
+            {
+                let mut b = bytes.clone();
+                let last = b.len() - 1;
+                b[last] ^= 0x40;
+                b
+            },
+            "checksum",
+        ),
+        (b"not a unit at all".to_vec(), "bad magic"),
+    ];
+    for (content, expect) in cases {
+        std::fs::write(&bad, content).unwrap();
+        assert_fails_with(
+            &["solve", path_str(&bad), "--output", path_str(&solution)],
+            &["bad.bin", expect],
+        );
+        assert!(!solution.exists(), "{expect}");
+    }
+    // A plan file where a unit is expected.
+    assert_fails_with(
+        &["solve", path_str(&work.join("plan.bin")), "--output", path_str(&solution)],
+        &["plan.bin", "a plan file where a unit file was expected"],
+    );
+    // A missing solution, then one of another plan (another config: one curve fewer).
+    let out = dir.path().join("assembled");
+    for k in [0, 1] {
+        let unit = work.join(format!("units/{k}.bin"));
+        let sol = work.join(format!("solutions/{k}.bin"));
+        if k == 0 {
+            assert!(bhf(&["solve", path_str(&unit), "--output", path_str(&sol)]).status.success());
+        }
+    }
+    assert_fails_with(
+        &["assemble", path_str(&work), "--output-dir", path_str(&out)],
+        &["solutions/1.bin", "missing", "subproblem 1"],
+    );
+    let other_dir = tempfile::tempdir().unwrap();
+    let other = cortex_config(
+        other_dir.path(),
+        &[("groups = [[0, 1, 2], [3, 4]]", "groups = [[0, 1], [2, 3, 4]]")],
+    );
+    let other_work = other_dir.path().join("work");
+    assert!(bhf(&["plan", path_str(&other), "--work", path_str(&other_work)]).status.success());
+    assert!(bhf(&[
+        "solve",
+        path_str(&other_work.join("units/1.bin")),
+        "--output",
+        path_str(&work.join("solutions/1.bin")),
+    ])
+    .status
+    .success());
+    assert_fails_with(
+        &["assemble", path_str(&work), "--output-dir", path_str(&out)],
+        &["solutions/1.bin", "another plan"],
+    );
+    assert!(!out.exists(), "nothing written");
+}
+
 /// The fsaverage5 white surface's triangles and the medial-wall flags (thickness 0).
 fn fsaverage5() -> (Vec<[usize; 3]>, Vec<bool>) {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/fsaverage5");
