@@ -621,7 +621,11 @@ fn plan_solve_assemble_refuse_bad_work_files_by_name() {
     let config = cortex_config(dir.path(), &[]);
     let work = dir.path().join("work");
     let ok = bhf(&["plan", path_str(&config), "--work", path_str(&work)]);
-    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
     let manifest = json(&std::fs::read(work.join("manifest.json")).unwrap());
     assert_eq!(manifest["units"].as_array().unwrap().len(), 2);
     let unit = work.join("units/0.bin");
@@ -656,7 +660,12 @@ fn plan_solve_assemble_refuse_bad_work_files_by_name() {
     }
     // A plan file where a unit is expected.
     assert_fails_with(
-        &["solve", path_str(&work.join("plan.bin")), "--output", path_str(&solution)],
+        &[
+            "solve",
+            path_str(&work.join("plan.bin")),
+            "--output",
+            path_str(&solution),
+        ],
         &["plan.bin", "a plan file where a unit file was expected"],
     );
     // A missing solution, then one of another plan (another config: one curve fewer).
@@ -665,7 +674,9 @@ fn plan_solve_assemble_refuse_bad_work_files_by_name() {
         let unit = work.join(format!("units/{k}.bin"));
         let sol = work.join(format!("solutions/{k}.bin"));
         if k == 0 {
-            assert!(bhf(&["solve", path_str(&unit), "--output", path_str(&sol)]).status.success());
+            assert!(bhf(&["solve", path_str(&unit), "--output", path_str(&sol)])
+                .status
+                .success());
         }
     }
     assert_fails_with(
@@ -675,10 +686,17 @@ fn plan_solve_assemble_refuse_bad_work_files_by_name() {
     let other_dir = tempfile::tempdir().unwrap();
     let other = cortex_config(
         other_dir.path(),
-        &[("groups = [[0, 1, 2], [3, 4]]", "groups = [[0, 1], [2, 3, 4]]")],
+        &[(
+            "groups = [[0, 1, 2], [3, 4]]",
+            "groups = [[0, 1], [2, 3, 4]]",
+        )],
     );
     let other_work = other_dir.path().join("work");
-    assert!(bhf(&["plan", path_str(&other), "--work", path_str(&other_work)]).status.success());
+    assert!(
+        bhf(&["plan", path_str(&other), "--work", path_str(&other_work)])
+            .status
+            .success()
+    );
     assert!(bhf(&[
         "solve",
         path_str(&other_work.join("units/1.bin")),

@@ -11,7 +11,7 @@ The procedure (all distances along the white surface's edges, in mm):
    a path longer than 40 mm is cut into stretches of at most 40 mm with 8 mm gaps;
 4. stretches of at least 12 mm are kept, longest first, each at least 8 mm from every
    stretch already kept, until COUNT are kept (default 24).
-Needs numpy, scipy and nibabel (tests/requirements-tools.txt).
+Needs numpy, scipy and nibabel (pip install numpy scipy nibabel).
 """
 
 import argparse

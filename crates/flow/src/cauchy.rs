@@ -3,7 +3,7 @@
 use bhf_mesh::C64;
 
 /// `∬_T dA(u) / (u − c)` over the triangle `t` (counter-clockwise; a clockwise triangle gives
-/// the negated integral), exactly (`shared/math/bhf.md` §2):
+/// the negated integral), exactly (`docs/method.md` §2):
 /// `Σ_{edges p→q} cross(p−c, q−c) / (q−p) · (ln|q−c| − ln|p−c| + i arg((q−c)/(p−c)))`.
 ///
 /// Valid for `c` anywhere: outside, inside, on an edge or at a vertex (an edge whose line

@@ -1,5 +1,5 @@
 //! `Σ_T q_T C_T(c)` over the image triangles of a PL map, summed per edge with each vertex's
-//! logarithm computed once per target point (`shared/math/bhf.md` §2, "two savings").
+//! logarithm computed once per target point (`docs/method.md` §2).
 
 use crate::atan2::atan2;
 use bhf_mesh::{TriMesh, C64};

@@ -1,5 +1,5 @@
 //! The exact BHF direction `ḟ` of a PL map for a piecewise-constant change `ν` of its
-//! Beltrami coefficient (`shared/math/bhf.md` §2, paper §4.1).
+//! Beltrami coefficient (`docs/method.md` §2, paper §4.1).
 
 use crate::evaluation::sums_at;
 use crate::{CauchyOptions, CauchyScratch, CauchySum};

@@ -1,5 +1,5 @@
 //! The hierarchical (fast multipole) evaluation of `Σ_T q_T C_T(c)` at many points
-//! (`shared/math/bhf.md` §2 "Fast evaluation"): exact closed forms between nearby leaves,
+//! (`docs/method.md` §2 "Fast evaluation"): exact closed forms between nearby leaves,
 //! multipole and local expansions of the triangle moments everywhere else.
 
 use crate::expansion::{Coefficients, Operators, Work};

@@ -1,4 +1,4 @@
-//! The exact Beltrami holomorphic flow (BHF) on PL maps (`shared/math/bhf.md` §2–§3).
+//! The exact Beltrami holomorphic flow (BHF) on PL maps (`docs/method.md` §2–§3).
 //!
 //! Owns: the closed-form Cauchy integral of a triangle ([`triangle_cauchy`]), the sum of it
 //! over a PL density with shared vertex logarithms ([`CauchySum`], dense: every target

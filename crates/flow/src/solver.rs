@@ -12,7 +12,7 @@ pub enum Solver {
     #[default]
     Bhf,
     /// One linear Beltrami solve with Dirichlet values where the map is known
-    /// (`shared/math/bhf.md` §6): fast, but nothing keeps it from folding.
+    /// (`docs/method.md` §6): fast, but nothing keeps it from folding.
     Lbs,
 }
 

@@ -1,4 +1,4 @@
-//! The adaptive step of the flow (`shared/math/bhf.md` §3, paper §4.2), and one whole flow
+//! The adaptive step of the flow (`docs/method.md` §3, paper §4.2), and one whole flow
 //! step: direction toward a target μ, then the best safe step along it.
 
 use crate::{flow_direction_with, CauchyOptions, FixedPoints};

@@ -1,4 +1,4 @@
-//! Beltrami inpainting of a diffeomorphism (paper §4.3, Algorithm 1; `shared/math/bhf.md` §4),
+//! Beltrami inpainting of a diffeomorphism (paper §4.3, Algorithm 1; `docs/method.md` §4),
 //! on any triangle mesh.
 //!
 //! Owns: the fill of μ over the unknown faces by vectorial total variation or harmonically

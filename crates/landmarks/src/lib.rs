@@ -1,5 +1,5 @@
 //! Flattening and landmark matching: the local solver of the stitching pipeline
-//! (`shared/math/bhf.md` §7).
+//! (`docs/method.md` §7).
 //!
 //! Owns: cutting a surface down to a topological disk ([`cut_to_disk`]), its conformal map
 //! onto the unit disk ([`flatten_to_disk`]), landmark curves traced along sulcal fundi

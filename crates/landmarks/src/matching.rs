@@ -1,6 +1,6 @@
 //! Landmark matching on a region of the patch: quasi-conformal landmark registration
 //! (Lam & Lui 2014) on the region, with a continuation on the targets when it does not settle
-//! (`docs/method.md`, "Landmark matching").
+//! (`docs/method.md` §7.5).
 //!
 //! From the flattening, the first map is the quasi-harmonic one: the linear Beltrami solution
 //! with the flattening's own μ (the surface's conformal structure), the region's boundary

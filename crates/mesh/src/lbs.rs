@@ -1,4 +1,4 @@
-//! The linear Beltrami solver (`shared/math/bhf.md` §6; Lui, Lam, Wong, Gu 2013): the map with
+//! The linear Beltrami solver (`docs/method.md` §6; Lui, Lam, Wong, Gu 2013): the map with
 //! a given Beltrami coefficient and given values on some vertices, from one sparse solve.
 
 use crate::{DirichletError, DirichletSolver, TriMesh, C64};

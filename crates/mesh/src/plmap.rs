@@ -23,7 +23,7 @@ impl Differential {
 
 /// Derivatives of the affine map sending the source triangle `z` to the image triangle `w`.
 ///
-/// `z` must have non-zero area. Exact formulas of `shared/math/bhf.md` §1.
+/// `z` must have non-zero area. Exact formulas of `docs/method.md` §1.
 pub fn differential(z: &[C64; 3], w: &[C64; 3]) -> Differential {
     let (e2, e3) = (z[1] - z[0], z[2] - z[0]);
     let (d2, d3) = (w[1] - w[0], w[2] - w[0]);

@@ -1,5 +1,5 @@
 //! Refinement (super-resolution) of a diffeomorphism known on a coarse grid (paper §4.4,
-//! Algorithm 2; `shared/math/bhf.md` §5).
+//! Algorithm 2; `docs/method.md` §5).
 //!
 //! Owns: the coarse grid's Beltrami coefficient per cell ([`cell_mu`]), its bicubic
 //! interpolation to fine faces ([`bicubic_at`]), the bilinear restore of the coarse nodes
