@@ -810,15 +810,7 @@ pub(crate) fn encode_surface(
 
     let coords: Vec<f32> = points.iter().flatten().map(|&c| c as f32).collect();
     let ids: Vec<i32> = triangles.iter().flatten().map(|&i| i as i32).collect();
-    let mut xml = String::new();
-    xml.push_str(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
-         <!DOCTYPE GIFTI SYSTEM \"http://www.nitrc.org/frs/download.php/115/gifti.dtd\">\n",
-    );
-    xml.push_str(&format!(
-        "<GIFTI Version=\"1.0\" NumberOfDataArrays=\"{}\">\n<MetaData/>\n<LabelTable/>\n",
-        2 + arrays.len()
-    ));
+    let mut xml = header(2 + arrays.len());
     let identity = "<CoordinateSystemTransformMatrix>\n\
          <DataSpace><![CDATA[NIFTI_XFORM_UNKNOWN]]></DataSpace>\n\
          <TransformedSpace><![CDATA[NIFTI_XFORM_UNKNOWN]]></TransformedSpace>\n\
@@ -849,6 +841,47 @@ pub(crate) fn encode_surface(
         "",
         &id_bytes,
     )?;
+    push_data_arrays(&mut xml, arrays, n)?;
+    xml.push_str("</GIFTI>\n");
+    Ok(xml.into_bytes())
+}
+
+/// A GIFTI file holding only per-vertex data arrays (`.func.gii`, `.shape.gii`) of `n`
+/// vertices; checks as [`encode_surface`] does.
+pub(crate) fn encode_data(arrays: &[DataArray], n: usize) -> Problem<Vec<u8>> {
+    if arrays.is_empty() {
+        return Err("no data array to write".into());
+    }
+    for a in arrays {
+        check_array_length("point", a, n)?;
+        if let Some(v) = a.values.iter().find(|&&v| !fits_f32(v)) {
+            return Err(format!(
+                "point array '{}' holds {v}, which is beyond the FLOAT32 range",
+                a.name
+            ));
+        }
+    }
+    check_arrays("point", arrays, n)?;
+    let mut xml = header(arrays.len());
+    push_data_arrays(&mut xml, arrays, n)?;
+    xml.push_str("</GIFTI>\n");
+    Ok(xml.into_bytes())
+}
+
+fn header(arrays: usize) -> String {
+    let mut xml = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+         <!DOCTYPE GIFTI SYSTEM \"http://www.nitrc.org/frs/download.php/115/gifti.dtd\">\n",
+    );
+    xml.push_str(&format!(
+        "<GIFTI Version=\"1.0\" NumberOfDataArrays=\"{arrays}\">\n<MetaData/>\n<LabelTable/>\n"
+    ));
+    xml
+}
+
+/// Each array as FLOAT32, `NIFTI_INTENT_SHAPE` (N) for one component, `NIFTI_INTENT_NONE`
+/// (N × C) for more, named by a `Name` metadata entry.
+fn push_data_arrays(xml: &mut String, arrays: &[DataArray], n: usize) -> Problem<()> {
     for a in arrays {
         let bytes: Vec<u8> = a
             .values
@@ -861,7 +894,7 @@ pub(crate) fn encode_surface(
             ("NIFTI_INTENT_NONE", vec![n, a.components])
         };
         push_array(
-            &mut xml,
+            xml,
             intent,
             "NIFTI_TYPE_FLOAT32",
             &dims,
@@ -870,8 +903,7 @@ pub(crate) fn encode_surface(
             &bytes,
         )?;
     }
-    xml.push_str("</GIFTI>\n");
-    Ok(xml.into_bytes())
+    Ok(())
 }
 
 fn fits_f32(v: f64) -> bool {

@@ -247,8 +247,37 @@ pub fn write_gifti_surface(
     triangles: &[[usize; 3]],
     arrays: &[DataArray],
 ) -> Result<(), IoError> {
+    let xml = gifti::encode_surface(points, triangles, arrays)
+        .map_err(|problem| IoError::new(path, problem))?;
+    write_gifti_bytes(path, xml)
+}
+
+/// Writes per-vertex data of `count` vertices as a GIFTI data file (`.func.gii`,
+/// `.shape.gii`; `.gz` gzips it): each array FLOAT32 (NaN allowed), named by its `Name`
+/// metadata, as [`write_gifti_surface`] writes its arrays. Nothing is written on failure.
+pub fn write_gifti_data(path: &Path, arrays: &[DataArray], count: usize) -> Result<(), IoError> {
+    let xml = gifti::encode_data(arrays, count).map_err(|problem| IoError::new(path, problem))?;
+    write_gifti_bytes(path, xml)
+}
+
+/// Writes one value per vertex as a FreeSurfer "new-style" curv file (big-endian: magic
+/// 0xFFFFFF, vertex count, face count, 1 value per vertex, FLOAT32 values), as `lh.sulc` is.
+pub fn write_curv(path: &Path, values: &[f64], faces: usize) -> Result<(), IoError> {
+    if values.len() > i32::MAX as usize || faces > i32::MAX as usize {
+        return Err(IoError::new(path, "too many vertices or faces for a curv file"));
+    }
+    let mut bytes = vec![0xFF, 0xFF, 0xFF];
+    bytes.extend_from_slice(&(values.len() as i32).to_be_bytes());
+    bytes.extend_from_slice(&(faces as i32).to_be_bytes());
+    bytes.extend_from_slice(&1i32.to_be_bytes());
+    for &v in values {
+        bytes.extend_from_slice(&(v as f32).to_be_bytes());
+    }
+    write_atomic(path, &bytes)
+}
+
+fn write_gifti_bytes(path: &Path, xml: Vec<u8>) -> Result<(), IoError> {
     let fail = |problem: String| IoError::new(path, problem);
-    let xml = gifti::encode_surface(points, triangles, arrays).map_err(fail)?;
     let gzip = path
         .file_name()
         .is_some_and(|n| n.to_string_lossy().to_ascii_lowercase().ends_with(".gz"));

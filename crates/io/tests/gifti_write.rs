@@ -263,3 +263,35 @@ nib.save(img, sys.argv[2])
         assert_eq!(mesh.point_data, arrays);
     }
 }
+
+#[test]
+fn data_files_round_trip_through_the_readers() {
+    let dir = tempfile::tempdir().unwrap();
+    let values = vec![0.5, -1.25, f64::NAN, 3.0];
+    let gifti = dir.path().join("thickness.func.gii");
+    bhf_io::write_gifti_data(
+        &gifti,
+        &[bhf_io::DataArray::new("resampled", 1, values.clone())],
+        4,
+    )
+    .unwrap();
+    let read = bhf_io::read_vertex_data(&gifti).unwrap();
+    assert_eq!(read.len(), 1);
+    assert_eq!(read[0].name, "resampled");
+    assert!(read[0].values[2].is_nan());
+    for k in [0, 1, 3] {
+        assert_eq!(read[0].values[k], values[k]);
+    }
+    // curv files hold NaN too (nibabel reads them), but this reader refuses them: finite here.
+    let curv = dir.path().join("lh.resampled");
+    let finite = vec![0.5, -1.25, 2.0, 3.0];
+    bhf_io::write_curv(&curv, &finite, 7).unwrap();
+    assert_eq!(bhf_io::read_vertex_data(&curv).unwrap()[0].values, finite);
+    // A wrong count is refused and nothing is written.
+    let bad = dir.path().join("bad.func.gii");
+    let err = bhf_io::write_gifti_data(&bad, &[bhf_io::DataArray::new("x", 1, values)], 5)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("bad.func.gii"), "{err}");
+    assert!(!bad.exists());
+}
