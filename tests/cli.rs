@@ -1160,3 +1160,286 @@ fn reconstruct_with_dense_and_fast_sums_gives_the_same_map() {
         .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(diff < 1e-9, "{diff:e}");
 }
+
+/// The shipped data's directory.
+fn data_dir() -> PathBuf {
+    Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/fsaverage5"
+    ))
+    .to_path_buf()
+}
+
+/// A FreeSurfer triangle surface file (big-endian: magic, comment, counts, float32, int32).
+fn freesurfer_surface(path: &Path, surface: &bhf_io::MeshData) {
+    let mut b = vec![0xFF, 0xFF, 0xFE];
+    b.extend_from_slice(b"created by the bhf tests\n\n");
+    b.extend_from_slice(&(surface.points.len() as i32).to_be_bytes());
+    b.extend_from_slice(&(surface.triangles.len() as i32).to_be_bytes());
+    for p in &surface.points {
+        for &c in p {
+            b.extend_from_slice(&(c as f32).to_be_bytes());
+        }
+    }
+    for t in &surface.triangles {
+        for &i in t {
+            b.extend_from_slice(&(i as i32).to_be_bytes());
+        }
+    }
+    std::fs::write(path, b).unwrap();
+}
+
+/// A FreeSurfer subject folder (surf/, label/) made from the shipped left hemisphere, in
+/// FreeSurfer's binary formats; the cortex label holds the vertices of positive thickness.
+fn freesurfer_subject(dir: &Path) {
+    let data = data_dir();
+    std::fs::create_dir_all(dir.join("surf")).unwrap();
+    std::fs::create_dir_all(dir.join("label")).unwrap();
+    for (file, name) in [
+        ("white_left.gii.gz", "lh.white"),
+        ("pial_left.gii.gz", "lh.pial"),
+        ("infl_left.gii.gz", "lh.inflated"),
+        ("sphere_left.gii.gz", "lh.sphere.reg"),
+    ] {
+        let s = bhf_io::read_surface(&data.join(file)).unwrap();
+        freesurfer_surface(&dir.join("surf").join(name), &s);
+    }
+    let sulc = bhf_io::read_vertex_data(&data.join("sulc_left.gii.gz")).unwrap();
+    bhf_io::write_curv(&dir.join("surf/lh.sulc"), &sulc[0].values, 20480).unwrap();
+    let thick = bhf_io::read_vertex_data(&data.join("thick_left.gii.gz")).unwrap();
+    let cortex: Vec<usize> = (0..thick[0].values.len())
+        .filter(|&v| thick[0].values[v] != 0.0)
+        .collect();
+    let mut label = format!("#!ascii label, from the bhf tests\n{}\n", cortex.len());
+    for v in cortex {
+        label.push_str(&format!("{v} 0.0 0.0 0.0 0.0\n"));
+    }
+    std::fs::write(dir.join("label/lh.cortex.label"), label).unwrap();
+}
+
+/// A cortex config with the named landmarks, its hemisphere's files given by `files`.
+fn named_config(dir: &Path, name: &str, files: &str, extra: &str) -> PathBuf {
+    let landmarks = data_dir().join("landmarks.toml");
+    let text = format!(
+        "job = \"cortex\"\noutput_dir = \"{}\"\n{files}\nflatten = \"white\"\nlandmarks = \"{}\"\n{extra}\n",
+        path_str(&dir.join(name)),
+        path_str(&landmarks)
+    );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_freesurfer_subject_and_its_gifti_files_give_the_same_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let subject = dir.path().join("bert");
+    freesurfer_subject(&subject);
+    let fs = named_config(
+        dir.path(),
+        "freesurfer",
+        &format!(
+            "subject = {{ freesurfer = \"{}\", hemi = \"lh\" }}",
+            path_str(&subject)
+        ),
+        "",
+    );
+    let s = bhf_ok(&["run", path_str(&fs)]);
+    assert!(s["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
+    assert_eq!(s["curves"].as_array().unwrap().len(), 5);
+    assert_eq!(s["curves"][0]["name"], "central");
+    // The same hemisphere as HCP-style GIFTI files, the medial wall as a mask.
+    let data = data_dir();
+    let thick = bhf_io::read_vertex_data(&data.join("thick_left.gii.gz")).unwrap();
+    let mask: Vec<f64> = thick[0]
+        .values
+        .iter()
+        .map(|&t| f64::from(t == 0.0))
+        .collect();
+    let wall = dir.path().join("wall.shape.gii");
+    bhf_io::write_gifti_data(&wall, &[bhf_io::DataArray::new("wall", 1, mask)], 10242).unwrap();
+    let d = |f: &str| path_str(&data.join(f)).to_string();
+    let gifti = named_config(
+        dir.path(),
+        "gifti",
+        &format!(
+            "hemi = \"lh\"\nsubject = {{ gifti = {{ white = \"{}\", pial = \"{}\", inflated = \"{}\", sphere = \"{}\", sulc = \"{}\", medial_wall = \"{}\" }} }}",
+            d("white_left.gii.gz"),
+            d("pial_left.gii.gz"),
+            d("infl_left.gii.gz"),
+            d("sphere_left.gii.gz"),
+            d("sulc_left.gii.gz"),
+            path_str(&wall)
+        ),
+        "",
+    );
+    bhf_ok(&["run", path_str(&gifti)]);
+    for f in ["flat.vtp", "surface.vtp", "landmarks.vtp", "flat.gii"] {
+        assert_eq!(
+            std::fs::read(dir.path().join("freesurfer").join(f)).unwrap(),
+            std::fs::read(dir.path().join("gifti").join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    // A subject folder without its white surface is refused by the missing file's name.
+    std::fs::remove_file(subject.join("surf/lh.white")).unwrap();
+    assert_fails_with(&["run", path_str(&fs)], &["surf/lh.white", "missing"]);
+    // Both a subject and single files: refused.
+    let both = named_config(
+        dir.path(),
+        "both",
+        &format!(
+            "subject = {{ freesurfer = \"{}\", hemi = \"lh\" }}\nwhite = \"x.gii\"",
+            path_str(&subject)
+        ),
+        "",
+    );
+    assert_fails_with(&["run", path_str(&both)], &["`white` and `subject`"]);
+}
+
+#[test]
+fn shared_targets_put_both_hemispheres_curves_at_the_same_places() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = data_dir();
+    let d = |f: &str| path_str(&data.join(f)).to_string();
+    let hemisphere = |side: &str, hemi: &str| {
+        format!(
+            "white = \"{}\"\nsphere = \"{}\"\nsulc = \"{}\"\nmedial_wall = {{ thickness = \"{}\" }}\nhemi = \"{hemi}\"",
+            d(&format!("white_{side}.gii.gz")),
+            d(&format!("sphere_{side}.gii.gz")),
+            d(&format!("sulc_{side}.gii.gz")),
+            d(&format!("thick_{side}.gii.gz"))
+        )
+    };
+    let left = named_config(dir.path(), "left", &hemisphere("left", "lh"), "");
+    let targets = dir.path().join("targets.json");
+    let t = bhf_ok(&["targets", path_str(&left), "--output", path_str(&targets)]);
+    assert_eq!(t["curves"].as_object().unwrap().len(), 5);
+    let extra = format!("mirror = true\ntargets = \"{}\"", path_str(&targets));
+    let right = named_config(dir.path(), "right", &hemisphere("right", "rh"), &extra);
+    let left_extra = format!("targets = \"{}\"", path_str(&targets));
+    let left = named_config(dir.path(), "left", &hemisphere("left", "lh"), &left_extra);
+    for config in [&left, &right] {
+        let s = bhf_ok(&["run", path_str(config)]);
+        assert!(s["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
+        assert_eq!(s["map"]["distortion"]["white"]["flipped_faces"], 0);
+    }
+    // Each curve's target polyline is the template's on both hemispheres.
+    let polylines = |name: &str| {
+        let m = read_mesh(&dir.path().join(name).join("landmarks.vtp")).unwrap();
+        let is_target = m.point_array("is_target").unwrap().values.clone();
+        m.lines
+            .iter()
+            .filter(|l| is_target[l[0]] == 1.0)
+            .map(|l| [m.points[l[0]], m.points[*l.last().unwrap()]])
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(polylines("left"), polylines("right"));
+    // Resampling the left hemisphere onto itself gives its data back on every patch vertex.
+    let back = dir.path().join("back.func.gii");
+    let curv = data.join("curv_left.gii.gz");
+    let (a, b) = (dir.path().join("left"), dir.path().join("right"));
+    bhf_ok(&[
+        "resample",
+        "--from",
+        path_str(&a),
+        "--to",
+        path_str(&a),
+        "--data",
+        path_str(&curv),
+        "--output",
+        path_str(&back),
+    ]);
+    let original = bhf_io::read_vertex_data(&curv).unwrap()[0].values.clone();
+    let same = bhf_io::read_vertex_data(&back).unwrap()[0].values.clone();
+    let flat = read_mesh(&a.join("flat.vtp")).unwrap();
+    let mut on_patch = vec![false; original.len()];
+    for &v in &flat.point_array("surface_vertex").unwrap().values {
+        on_patch[v as usize] = true;
+    }
+    let mut compared = 0;
+    for v in 0..original.len() {
+        if same[v].is_nan() {
+            assert!(
+                !on_patch[v],
+                "vertex {v}: NaN only where the cut took it away"
+            );
+        } else {
+            assert!(
+                (same[v] - original[v] as f32 as f64).abs() <= 1e-9,
+                "vertex {v}"
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared > 9900);
+    // Left → right → left: the round trip's error.
+    let there = dir.path().join("there.func.gii");
+    bhf_ok(&[
+        "resample",
+        "--from",
+        path_str(&a),
+        "--to",
+        path_str(&b),
+        "--data",
+        path_str(&curv),
+        "--output",
+        path_str(&there),
+    ]);
+    bhf_ok(&[
+        "resample",
+        "--from",
+        path_str(&b),
+        "--to",
+        path_str(&a),
+        "--data",
+        path_str(&there),
+        "--output",
+        path_str(&back),
+    ]);
+    let round = bhf_io::read_vertex_data(&back).unwrap()[0].values.clone();
+    let errors: Vec<f64> = (0..original.len())
+        .filter(|&v| round[v].is_finite())
+        .map(|v| (round[v] - original[v]).abs())
+        .collect();
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    eprintln!(
+        "left -> right -> left curvature: mean |error| {mean:.4} over {} vertices",
+        errors.len()
+    );
+    assert!(mean < 0.05, "{mean}");
+    // Bad inputs: data of another hemisphere's size, a targets file without a curve.
+    let short = dir.path().join("short.func.gii");
+    bhf_io::write_gifti_data(
+        &short,
+        &[bhf_io::DataArray::new("x", 1, vec![0.0; 100])],
+        100,
+    )
+    .unwrap();
+    assert_fails_with(
+        &[
+            "resample",
+            "--from",
+            path_str(&a),
+            "--to",
+            path_str(&b),
+            "--data",
+            path_str(&short),
+            "--output",
+            path_str(&there),
+        ],
+        &["short.func.gii", "100 values", "10242"],
+    );
+    let partial = dir.path().join("partial.json");
+    let mut t: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&targets).unwrap()).unwrap();
+    t["curves"].as_object_mut().unwrap().remove("calcarine");
+    std::fs::write(&partial, t.to_string()).unwrap();
+    let missing = named_config(
+        dir.path(),
+        "missing",
+        &hemisphere("left", "lh"),
+        &format!("targets = \"{}\"", path_str(&partial)),
+    );
+    assert_fails_with(&["run", path_str(&missing)], &["partial.json", "calcarine"]);
+}

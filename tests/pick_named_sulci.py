@@ -9,7 +9,8 @@ MNI305; the right hemisphere's seeds are the left's with x negated):
 2. each seed goes to the nearest vertex of the cortex (thickness > 0) whose sulcal depth is in
    the deepest 30 % (sulc above its 70th percentile) — a vertex of the fundus;
 3. the curve is the fundus path between the two (bhf traces it the same way: shortest path
-   with edge cost length * (1 + 8 (1 - depth)), depth scaled to [0, 1]); it is drawn here.
+   with edge cost length * (1 + 8 (1 - depth)), depth scaled to [0, 1]); it is drawn here;
+4. the disk's centre and axis vertices are the cortex vertices nearest CENTRE and AXIS.
 """
 
 import heapq
@@ -22,6 +23,10 @@ ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "data" / "fsaverage5"
 
 # Left-hemisphere end points (x, y, z) of each sulcus, from standard anatomy.
+# The disk's normalization: CENTRE goes to its centre, AXIS onto its positive real axis.
+CENTRE = (-48, -26, 34)
+AXIS = (-30, 56, 6)
+
 SEEDS = {
     "central": [(-38, -30, 64), (-56, -12, 26)],
     "superior_temporal": [(-52, 2, -22), (-48, -54, 14)],
@@ -72,14 +77,17 @@ def pick(hemi):
     sulc = load(f"sulc_{hemi}.gii.gz")[0].astype(float)
     cortex = load(f"thick_{hemi}.gii.gz")[0] > 0
     deep = np.flatnonzero(cortex & (sulc > np.percentile(sulc[cortex], 70)))
+    def nearest(candidates, x, y, z):
+        target = np.array([sign * x, y, z], dtype=float)
+        return int(candidates[np.argmin(np.linalg.norm(points[candidates] - target, axis=1))])
+
     curves = {}
     for name, seeds in SEEDS.items():
-        ends = []
-        for x, y, z in seeds:
-            target = np.array([sign * x, y, z], dtype=float)
-            ends.append(int(deep[np.argmin(np.linalg.norm(points[deep] - target, axis=1))]))
+        ends = [nearest(deep, *seed) for seed in seeds]
         curves[name] = (ends, fundus_path(points, faces, sulc, *ends))
-    return curves
+    inside = np.flatnonzero(cortex)
+    anchors = (nearest(inside, *CENTRE), nearest(inside, *AXIS))
+    return curves, anchors
 
 
 def draw(curves_by_hemi, path):
@@ -121,17 +129,20 @@ def draw(curves_by_hemi, path):
 
 
 def main():
-    curves_by_hemi = {h: pick(h) for h in ["left", "right"]}
+    picked = {h: pick(h) for h in ["left", "right"]}
+    curves_by_hemi = {h: p[0] for h, p in picked.items()}
+    (lc, la), (rc, ra) = picked["left"][1], picked["right"][1]
     lines = ["# Five named sulcal landmark curves on fsaverage5, for every subject registered to it",
              "# (FreeSurfer's sphere.reg). Each curve is given by its two end points, fsaverage5",
              "# vertex ids per hemisphere; bhf traces it along each subject's own fundus.",
              "# Picked by tests/pick_named_sulci.py (its docstring gives the procedure); drawn",
              "# in landmarks.png.",
              'template = "fsaverage5"',
-             "",
-             "[spheres]",
-             'lh = "sphere_left.gii.gz"',
-             'rh = "sphere_right.gii.gz"',
+             "# The template's spheres (relative to this file).",
+             'spheres = { lh = "sphere_left.gii.gz", rh = "sphere_right.gii.gz" }',
+             f"# Sent to the disk's centre and onto its positive real axis (near {CENTRE} and {AXIS}).",
+             f"centre = {{ lh = {lc}, rh = {rc} }}",
+             f"axis = {{ lh = {la}, rh = {ra} }}",
              ""]
     for name in SEEDS:
         (la, lb), lpath = curves_by_hemi["left"][name]

@@ -19,6 +19,7 @@ pub enum Job {
     Refine(RefineJob),
     RefineExperiment(RefineExperimentJob),
     Cortex(Box<CortexJob>),
+    Registration(bhf_cortex::RegistrationJob),
 }
 
 impl Job {
@@ -38,8 +39,9 @@ impl Job {
             "refine" => table.try_into().map(Self::Refine),
             "refine_experiment" => table.try_into().map(Self::RefineExperiment),
             "cortex" => table.try_into().map(|job| Self::Cortex(Box::new(job))),
+            "registration" => table.try_into().map(Self::Registration),
             other => return Err(format!(
-                "unknown job `{other}`, expected one of `inpaint`, `inpaint_experiment`, `refine`, `refine_experiment`, `cortex`"
+                "unknown job `{other}`, expected one of `inpaint`, `inpaint_experiment`, `refine`, `refine_experiment`, `cortex`, `registration`"
             )),
         };
         job.map_err(|e| e.to_string())

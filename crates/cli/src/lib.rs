@@ -59,6 +59,10 @@ pub enum Command {
     Solve(commands::work::SolveArgs),
     /// Assemble a work folder's solutions into the main job's outputs (as `bhf run` writes).
     Assemble(commands::work::AssembleArgs),
+    /// Write where each named curve of a template config goes in the disk (shared targets).
+    Targets(commands::work::TargetsArgs),
+    /// Carry per-vertex data from one subject's main-job output to another's, through the disk.
+    Resample(commands::work::ResampleArgs),
     /// Time the dense BHF direction on regular grids, one thread and all threads.
     Bench(commands::bench::BenchArgs),
     /// Tell what a mesh or data file holds: format, counts, arrays, topology.
@@ -86,6 +90,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Plan(args) => commands::work::plan(&args),
         Command::Solve(args) => commands::work::solve(&args),
         Command::Assemble(args) => commands::work::assemble(&args),
+        Command::Targets(args) => commands::work::targets(&args),
+        Command::Resample(args) => commands::work::resample(&args),
         Command::Bench(args) => commands::bench::run(&args),
         Command::Inspect(args) => commands::inspect::run(&args),
     }

@@ -1,10 +1,14 @@
-//! Reading a cortex job's files: the hemisphere's surfaces and per-vertex data, its curves,
-//! and a digest of everything read, which names the plan made from them.
+//! Reading a cortex job's files: the hemisphere's surfaces and per-vertex data, its curves
+//! (one by one, or a landmark set carried to it by its spherical registration), shared
+//! targets, and a digest of everything read, which names the plan made from them.
 
-use crate::job::{CortexJob, CurveSource, MedialWall};
+use crate::files::files;
+use crate::job::{CortexJob, CurveSource, CurveTarget, Hemi, MedialWall};
+use crate::landmark_set::{read_landmark_set, transfer};
 use crate::subdivision::Subdivision;
 use anyhow::{bail, Context, Result};
 use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Everything the main job reads, as plain data on the (subdivided) surface's vertices.
@@ -20,11 +24,24 @@ pub struct Inputs {
     /// On the input surface's vertices: the cut is made there, before subdivision.
     pub medial_wall: Vec<bool>,
     pub sulc: Vec<f64>,
-    /// Per config curve, its vertices as given: trace ends or a path (subdivided ids).
-    pub curves: Vec<CurveInput>,
+    /// The landmark curves, in order.
+    pub curves: Vec<InputCurve>,
+    /// The vertices sent to the disk's centre and onto its positive real axis (a landmark
+    /// set's `centre` and `axis`), if given.
+    pub anchors: Option<[usize; 2]>,
     pub subdivision: Subdivision,
+    /// The white surface's path, as shown in messages.
+    pub surface: String,
     /// SHA-256 of the config text and of every input file's bytes, in a fixed order.
     pub digest: [u8; 32],
+}
+
+/// A landmark curve as given: its name, vertices and target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputCurve {
+    pub name: String,
+    pub vertices: CurveInput,
+    pub target: CurveTarget,
 }
 
 /// A curve's vertices as the config gives them, in ids of the subdivided surface.
@@ -37,76 +54,212 @@ pub enum CurveInput {
 /// Reads and checks every input of `job`; `config` is the config file's text, part of the
 /// digest. Errors name the file and the problem.
 pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
+    let files = files(job)?;
     let mut digest = Sha256::new();
     digest.update(config);
-    let white = read_surface(&job.white, &mut digest)?;
+    let white = read_surface(&files.white, &mut digest)?;
     let count = white.points.len();
     let other = |path: &Option<std::path::PathBuf>, digest: &mut Sha256| -> Result<_> {
         path.as_deref()
             .map(|p| {
                 let s = read_surface(p, digest)?;
-                same_mesh(p, &s, &job.white, &white)?;
+                same_mesh(p, &s, &files.white, &white)?;
                 Ok(s.points)
             })
             .transpose()
     };
-    let pial = other(&job.pial, &mut digest)?;
-    let inflated = other(&job.inflated, &mut digest)?;
-    let medial_wall = medial_wall(&job.medial_wall, count, &mut digest)?;
-    let sulc = read_array(&job.sulc, count, &mut digest)?;
+    let pial = other(&files.pial, &mut digest)?;
+    let inflated = other(&files.inflated, &mut digest)?;
+    let sphere = other(&files.sphere, &mut digest)?;
+    let medial_wall = medial_wall(&files.medial_wall, count, &mut digest)?;
+    let sulc = read_array(&files.sulc, count, &mut digest)?;
     if let Some(v) = sulc.iter().position(|s| !s.is_finite()) {
         bail!(
             "{}: the value at vertex {v} is not a number",
-            shown(&job.sulc)
+            shown(&files.sulc)
         );
     }
+    let (curves, anchors) = curves(job, files.hemi, sphere.as_deref(), count, &mut digest)?;
     let input_triangles = white.triangles.clone();
-    let (subdivision, triangles) = Subdivision::new(job.subdivide, count, white.triangles)
-        .with_context(|| format!("{}: cannot subdivide", shown(&job.white)))?;
-    let curves = job
-        .curves
-        .iter()
-        .map(|spec| {
-            let check = |v: usize| -> Result<usize> {
-                if v >= count {
-                    bail!(
-                        "curve {}: vertex id {v} is out of range (the surface has {count} vertices)",
-                        spec.name
-                    );
-                }
-                Ok(v)
-            };
-            let path = |ids: Vec<usize>| -> Result<CurveInput> {
-                let ids = ids.into_iter().map(check).collect::<Result<Vec<_>>>()?;
-                subdivision
-                    .refine_path(&ids)
-                    .map(CurveInput::Path)
-                    .map_err(|(a, b)| {
+    let triangles = if job.mirror {
+        reversed(white.triangles)
+    } else {
+        white.triangles
+    };
+    let (subdivision, triangles) = Subdivision::new(job.subdivide, count, triangles)
+        .with_context(|| format!("{}: cannot subdivide", shown(&files.white)))?;
+    let curves = curves
+        .into_iter()
+        .map(|c| {
+            let vertices = match c.vertices {
+                CurveInput::Path(ids) => {
+                    CurveInput::Path(subdivision.refine_path(&ids).map_err(|(a, b)| {
                         anyhow::anyhow!(
                             "curve {}: vertices {a} and {b} are not joined by an edge",
-                            spec.name
+                            c.name
                         )
-                    })
+                    })?)
+                }
+                trace => trace,
             };
-            match &spec.source {
-                CurveSource::Trace([a, b]) => Ok(CurveInput::Trace([check(*a)?, check(*b)?])),
-                CurveSource::Vertices(ids) => path(ids.clone()),
-                CurveSource::File(file) => path(read_curve_file(file, &mut digest)?),
-            }
+            Ok(InputCurve { vertices, ..c })
         })
         .collect::<Result<_>>()?;
+    let place = |p: Vec<[f64; 3]>| subdivision.points(if job.mirror { mirrored(p) } else { p });
     Ok(Inputs {
-        input_triangles,
+        input_triangles: if job.mirror {
+            reversed(input_triangles)
+        } else {
+            input_triangles
+        },
         triangles,
-        white: subdivision.points(white.points),
-        pial: pial.map(|p| subdivision.points(p)),
-        inflated: inflated.map(|p| subdivision.points(p)),
+        white: place(white.points),
+        pial: pial.map(place),
+        inflated: inflated.map(place),
         medial_wall,
         sulc: subdivision.values(sulc),
         curves,
+        anchors,
         subdivision,
+        surface: shown(&files.white),
         digest: digest.finalize().into(),
     })
+}
+
+/// x → −x: a right hemisphere seen as a left one.
+fn mirrored(points: Vec<[f64; 3]>) -> Vec<[f64; 3]> {
+    points.into_iter().map(|[x, y, z]| [-x, y, z]).collect()
+}
+
+/// The other orientation, so that a mirrored surface keeps its outside out.
+fn reversed(triangles: Vec<[usize; 3]>) -> Vec<[usize; 3]> {
+    triangles.into_iter().map(|[a, b, c]| [a, c, b]).collect()
+}
+
+/// The job's curves (ids of the input surface) and the normalization anchors: from its
+/// landmark set, or its `[[curves]]`; targets from its shared targets file, if any.
+fn curves(
+    job: &CortexJob,
+    hemi: Option<Hemi>,
+    sphere: Option<&[[f64; 3]]>,
+    count: usize,
+    digest: &mut Sha256,
+) -> Result<(Vec<InputCurve>, Option<[usize; 2]>)> {
+    let check = |name: &str, v: usize| -> Result<usize> {
+        if v >= count {
+            bail!("curve {name}: vertex id {v} is out of range (the surface has {count} vertices)");
+        }
+        Ok(v)
+    };
+    let (mut curves, anchors) = match (&job.landmarks, job.curves.is_empty()) {
+        (Some(_), false) => {
+            bail!("`landmarks` and `[[curves]]` are both given: name the curves one way")
+        }
+        (None, true) => bail!("the config lists no landmark curves (`[[curves]]` or `landmarks`)"),
+        (None, false) => {
+            let curves = job
+                .curves
+                .iter()
+                .map(|spec| {
+                    let vertices = match &spec.source {
+                        CurveSource::Trace([a, b]) => {
+                            CurveInput::Trace([check(&spec.name, *a)?, check(&spec.name, *b)?])
+                        }
+                        CurveSource::Vertices(ids) => CurveInput::Path(
+                            ids.iter()
+                                .map(|&v| check(&spec.name, v))
+                                .collect::<Result<_>>()?,
+                        ),
+                        CurveSource::File(file) => CurveInput::Path(
+                            read_curve_file(file, digest)?
+                                .into_iter()
+                                .map(|v| check(&spec.name, v))
+                                .collect::<Result<_>>()?,
+                        ),
+                    };
+                    Ok(InputCurve {
+                        name: spec.name.clone(),
+                        vertices,
+                        target: spec.target.clone(),
+                    })
+                })
+                .collect::<Result<Vec<_>>>()?;
+            (curves, None)
+        }
+        (Some(path), true) => from_landmark_set(path, hemi, sphere, digest)?,
+    };
+    if let Some(path) = &job.targets {
+        let shared = read_targets(path, digest)?;
+        for curve in &mut curves {
+            let Some(polyline) = shared.get(&curve.name) else {
+                bail!("{}: no target for the curve {}", shown(path), curve.name);
+            };
+            curve.target = CurveTarget::Polyline(polyline.clone());
+        }
+    }
+    Ok((curves, anchors))
+}
+
+/// A landmark set's curves carried to this hemisphere through its sphere.
+fn from_landmark_set(
+    path: &Path,
+    hemi: Option<Hemi>,
+    sphere: Option<&[[f64; 3]]>,
+    digest: &mut Sha256,
+) -> Result<(Vec<InputCurve>, Option<[usize; 2]>)> {
+    read_bytes(path, digest)?;
+    let set = read_landmark_set(path)?;
+    let Some(hemi) = hemi else {
+        bail!(
+            "{}: a landmark set needs the job's `hemi` (\"lh\" or \"rh\")",
+            shown(path)
+        );
+    };
+    let Some(sphere) = sphere else {
+        bail!(
+            "{}: a landmark set reaches a subject through its spherical registration: give `sphere` (FreeSurfer's ?h.sphere.reg)",
+            shown(path)
+        );
+    };
+    let template_path = set.spheres.of(hemi);
+    read_bytes(&template_path, digest)?;
+    let template = bhf_io::read_surface(&template_path)?.points;
+    let mut ends: Vec<usize> = set.curves.iter().flat_map(|c| c.rh_or_lh(hemi)).collect();
+    let anchored = set.centre.as_ref().zip(set.axis.as_ref());
+    if let Some((centre, axis)) = anchored {
+        ends.extend([centre.of(hemi), axis.of(hemi)]);
+    }
+    if let Some(&v) = ends.iter().find(|&&v| v >= template.len()) {
+        bail!(
+            "{}: vertex id {v} is out of range ({} has {} vertices)",
+            shown(path),
+            shown(&template_path),
+            template.len()
+        );
+    }
+    let moved = transfer(&ends, &template, sphere);
+    let curves = set
+        .curves
+        .iter()
+        .enumerate()
+        .map(|(k, c)| InputCurve {
+            name: c.name.clone(),
+            vertices: CurveInput::Trace([moved[2 * k], moved[2 * k + 1]]),
+            target: CurveTarget::Straighten,
+        })
+        .collect();
+    let anchors = anchored.map(|_| [moved[moved.len() - 2], moved[moved.len() - 1]]);
+    Ok((curves, anchors))
+}
+
+/// Shared targets written by `bhf targets`: each curve's target polyline, by name.
+fn read_targets(path: &Path, digest: &mut Sha256) -> Result<BTreeMap<String, Vec<[f64; 2]>>> {
+    read_bytes(path, digest)?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read the targets", shown(path)))?;
+    let targets: crate::targets::Targets = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a targets file of bhf targets", shown(path)))?;
+    Ok(targets.curves)
 }
 
 /// The file's bytes, added to the digest.
@@ -180,11 +333,27 @@ fn read_array(path: &Path, count: usize, digest: &mut Sha256) -> Result<Vec<f64>
     Ok(first.values)
 }
 
-/// Per-vertex flags of the medial wall: thickness 0, or a non-zero mask.
+/// Per-vertex flags of the medial wall: thickness 0, a non-zero mask, or outside the cortex
+/// label.
 fn medial_wall(wall: &MedialWall, count: usize, digest: &mut Sha256) -> Result<Vec<bool>> {
     let (path, is_wall): (&Path, fn(f64) -> bool) = match wall {
         MedialWall::Thickness(path) => (path, |t| t == 0.0),
         MedialWall::Mask(path) => (path, |m| m != 0.0),
+        MedialWall::Cortex(path) => {
+            read_bytes(path, digest)?;
+            let label = bhf_io::read_label(path)?;
+            let mut wall = vec![true; count];
+            for &v in &label.vertices {
+                if v >= count {
+                    bail!(
+                        "{}: vertex {v} is out of range (the surface has {count})",
+                        shown(path)
+                    );
+                }
+                wall[v] = false;
+            }
+            return Ok(wall);
+        }
     };
     Ok(read_array(path, count, digest)?
         .into_iter()

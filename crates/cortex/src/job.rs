@@ -6,25 +6,38 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// A hemisphere and its landmark curves in, a landmark-matching parameterization of the disk
-/// out. Relative paths are taken from the current folder.
+/// out. The hemisphere's files are given by `subject` or one by one; its curves by a landmark
+/// set (`landmarks`) or one by one (`[[curves]]`). Relative paths are taken from the current
+/// folder.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CortexJob {
     pub output_dir: PathBuf,
+    /// A FreeSurfer subject folder or an HCP-style set of GIFTI files.
+    pub subject: Option<Subject>,
     /// The white-matter surface (GIFTI, FreeSurfer or VTK).
-    pub white: PathBuf,
+    pub white: Option<PathBuf>,
     /// The pial surface of the same hemisphere (same vertices and triangles).
     pub pial: Option<PathBuf>,
     /// The inflated surface of the same hemisphere, for display.
     pub inflated: Option<PathBuf>,
+    /// The spherical registration to the template (FreeSurfer's `sphere.reg`): how a landmark
+    /// set's end points reach this hemisphere.
+    pub sphere: Option<PathBuf>,
+    pub medial_wall: Option<MedialWall>,
+    /// Per-vertex sulcal depth (GIFTI shape or FreeSurfer sulc): deep is large.
+    pub sulc: Option<PathBuf>,
+    /// Which hemisphere (`lh` or `rh`): picks a landmark set's end points; given by a
+    /// FreeSurfer `subject` too.
+    pub hemi: Option<Hemi>,
+    /// Mirror every surface (x → −x, triangles reversed): a right hemisphere seen as a left one.
+    #[serde(default)]
+    pub mirror: bool,
     /// The surface flattened and measured against (default: the mid-thickness surface
     /// (white + pial)/2 when `pial` is given, else `white`).
     pub flatten: Option<SurfaceKind>,
     /// Where `surface.vtp` puts the vertices (default: the flattened surface).
     pub display: Option<SurfaceKind>,
-    pub medial_wall: MedialWall,
-    /// Per-vertex sulcal depth (GIFTI shape or FreeSurfer sulc): deep is large.
-    pub sulc: PathBuf,
     #[serde(default)]
     pub mode: Mode,
     /// Faces within this disk distance of a subproblem's curves form its region.
@@ -32,7 +45,12 @@ pub struct CortexJob {
     pub region_radius: f64,
     /// Curve indices per subproblem; by proximity when absent.
     pub groups: Option<Vec<Vec<usize>>>,
+    /// A landmark set (`landmarks.toml`): named curves defined on a template.
+    pub landmarks: Option<PathBuf>,
+    #[serde(default)]
     pub curves: Vec<CurveSpec>,
+    /// Shared targets (`bhf targets`): each named curve goes to the template's target.
+    pub targets: Option<PathBuf>,
     /// Midpoint subdivision steps applied to every surface (and alike to every per-vertex
     /// input) before anything else: each multiplies the triangles by 4; vertex ids stay.
     #[serde(default)]
@@ -40,6 +58,47 @@ pub struct CortexJob {
     /// The BHF inpainting of the bands between the local solutions and the flattening.
     #[serde(default)]
     pub bands: BandOptions,
+}
+
+/// A subject's files, found by convention.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Subject {
+    /// A FreeSurfer subject folder (`surf/`, `label/`), with `hemi`.
+    pub freesurfer: Option<PathBuf>,
+    pub hemi: Option<Hemi>,
+    /// HCP-style GIFTI files.
+    pub gifti: Option<GiftiSubject>,
+}
+
+/// The GIFTI files of one hemisphere.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GiftiSubject {
+    pub white: PathBuf,
+    pub pial: Option<PathBuf>,
+    pub inflated: Option<PathBuf>,
+    pub sphere: Option<PathBuf>,
+    pub sulc: PathBuf,
+    /// A per-vertex mask: non-zero on the medial wall.
+    pub medial_wall: PathBuf,
+}
+
+/// A cerebral hemisphere.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Hemi {
+    Lh,
+    Rh,
+}
+
+impl Hemi {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Lh => "lh",
+            Self::Rh => "rh",
+        }
+    }
 }
 
 /// How each band between a local solution and the flattening is inpainted (Algorithm 1 on
@@ -108,12 +167,14 @@ impl SurfaceKind {
     }
 }
 
-/// Where the medial wall is: thickness 0 in a per-vertex file, or a non-zero mask.
+/// Where the medial wall is: thickness 0 in a per-vertex file, a non-zero mask, or every
+/// vertex outside a label of the cortex (FreeSurfer's `?h.cortex.label`).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "lowercase")]
 pub enum MedialWall {
     Thickness(PathBuf),
     Mask(PathBuf),
+    Cortex(PathBuf),
 }
 
 /// Stitched subproblems, or one global landmark matching for comparison.
@@ -149,7 +210,7 @@ pub enum CurveSource {
 }
 
 /// Where a curve goes: the chord between its end points, or a polyline of the disk.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(untagged)]
 pub enum CurveTarget {
     #[default]

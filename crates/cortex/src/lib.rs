@@ -17,23 +17,36 @@
 //! `bhf-render` (the figure); only the command line depends on it.
 
 mod assemble;
+mod files;
 mod inputs;
 mod job;
+mod landmark_set;
 mod outputs;
 mod prepare;
+mod registration;
+mod resample;
 mod run;
 mod subdivision;
 mod summary;
+mod targets;
 mod work;
 
 pub use assemble::{assemble_map, measure, BandReport, Distortion, Outcome, MAX_ABS_MU};
-pub use inputs::{read_inputs, CurveInput, Inputs};
-pub use job::{CortexJob, CurveSource, CurveSpec, CurveTarget, MedialWall, Mode, SurfaceKind};
+pub use files::{files, Files};
+pub use inputs::{read_inputs, CurveInput, InputCurve, Inputs};
+pub use job::{
+    BandOptions, CortexJob, CurveSource, CurveSpec, CurveTarget, GiftiSubject, Hemi, MedialWall,
+    Mode, Subject, SurfaceKind,
+};
+pub use landmark_set::{read_landmark_set, LandmarkSet, NamedCurve};
 pub use outputs::{write_outputs, OUTPUTS};
 pub use prepare::{prepare, FlatteningReport, PlannedCurve, Prepared, TrimmedFaces};
-pub use run::{finish, run};
+pub use registration::{register, Alignment, RegistrationJob, RegistrationSummary};
+pub use resample::{read_disk_map, resample, DiskMap, DiskMapKind, Resampling};
+pub use run::{finish, run, run_keeping};
 pub use subdivision::Subdivision;
 pub use summary::{hex, Quality, Summary};
+pub use targets::{compute_targets, Targets};
 pub use work::{
     assemble_dir, plan_to_dir, solve_file, FileEntry, Manifest, SolveReport, UnitEntry,
 };

@@ -39,8 +39,10 @@ pub fn write_outputs(dir: &Path, prepared: &Prepared, outcome: &Outcome) -> Resu
         }
     }
     let uv_flat: Vec<f64> = map.iter().flat_map(|z| [z.re, z.im]).collect();
+    let flattening: Vec<f64> = prepared.uv.iter().flatten().copied().collect();
     let point_data = vec![
         DataArray::new("uv", 2, uv_flat),
+        DataArray::new("flattening", 2, flattening),
         DataArray::new("subproblem", 1, subproblem),
         DataArray::new("landmark", 1, landmark),
         DataArray::new("sulc", 1, prepared.sulc.clone()),

@@ -70,6 +70,8 @@ pub struct PlannedCurve {
     pub name: String,
     pub vertices: Vec<usize>,
     pub targets: Vec<[f64; 2]>,
+    /// The target polyline the vertices are spread along by arc length.
+    pub polyline: Vec<[f64; 2]>,
 }
 
 impl Prepared {
@@ -120,10 +122,24 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
         .expect("checked")
         .1;
     let patch = cut(positions, inputs)
-        .with_context(|| format!("{}: cannot cut the surface to a disk", shown(&job.white)))?;
+        .with_context(|| format!("{}: cannot cut the surface to a disk", inputs.surface))?;
     lap("cut", &mut clock);
-    let flat = flatten_to_disk(&patch.mesh)
-        .with_context(|| format!("{}: cannot flatten", shown(&job.white)))?;
+    let anchors = inputs
+        .anchors
+        .map(|[c, a]| -> Result<[usize; 2]> {
+            let local = |v: usize| {
+                patch.local[v].with_context(|| {
+                    format!(
+                        "the landmark set's centre or axis vertex ({}) was cut away with the medial wall",
+                        inputs.subdivision.ancestor(v)
+                    )
+                })
+            };
+            Ok([local(c)?, local(a)?])
+        })
+        .transpose()?;
+    let flat = flatten_to_disk(&patch.mesh, anchors)
+        .with_context(|| format!("{}: cannot flatten", inputs.surface))?;
     tracing::info!(
         "flattened {} vertices ({}) onto the disk: mean |mu| {:.4}, max |mu| {:.3}, {} faces repaired",
         patch.mesh.num_vertices(),
@@ -134,19 +150,19 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
     );
     lap("flatten", &mut clock);
     let sulc: Vec<f64> = patch.original.iter().map(|&v| inputs.sulc[v]).collect();
-    let curves = curves_on_patch(job, inputs, &patch, &sulc)?;
+    let curves = curves_on_patch(inputs, &patch, &sulc)?;
     check_curves(&patch.mesh, &curves).map_err(|e| {
         anyhow::anyhow!(
             "the landmark curves: {}",
             on_surface(e, &patch, &inputs.subdivision)
         )
     })?;
-    let planned: Vec<PlannedCurve> = job
+    let planned: Vec<PlannedCurve> = inputs
         .curves
         .iter()
         .zip(&curves)
-        .map(|(spec, curve)| {
-            let polyline = match &spec.target {
+        .map(|(input, curve)| {
+            let polyline = match &input.target {
                 CurveTarget::Straighten => vec![
                     flat.uv[curve.vertices[0]],
                     flat.uv[*curve.vertices.last().expect("checked: ≥ 2 vertices")],
@@ -162,6 +178,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
                     .iter()
                     .map(|z| [z.re, z.im])
                     .collect(),
+                polyline: polyline.iter().map(|z| [z.re, z.im]).collect(),
             }
         })
         .collect();
@@ -300,36 +317,28 @@ fn needed_key(kind: SurfaceKind) -> &'static str {
     }
 }
 
-/// The config's curves as patch vertex paths.
-fn curves_on_patch(
-    job: &CortexJob,
-    inputs: &Inputs,
-    patch: &Patch,
-    depth: &[f64],
-) -> Result<Vec<Curve>> {
-    if job.curves.is_empty() {
-        bail!("the config lists no landmark curves");
-    }
-    job.curves
+/// The input curves as patch vertex paths.
+fn curves_on_patch(inputs: &Inputs, patch: &Patch, depth: &[f64]) -> Result<Vec<Curve>> {
+    inputs
+        .curves
         .iter()
-        .zip(&inputs.curves)
-        .map(|(spec, input)| {
+        .map(|input| {
+            let name = &input.name;
             let to_patch = |v: usize| -> Result<usize> {
                 patch.local[v].with_context(|| {
                     format!(
-                        "curve {}: vertex {} was cut away with the medial wall",
-                        spec.name,
+                        "curve {name}: vertex {} was cut away with the medial wall",
                         inputs.subdivision.ancestor(v)
                     )
                 })
             };
-            Ok(match input {
+            Ok(match &input.vertices {
                 CurveInput::Trace([a, b]) => {
-                    trace_curve(&patch.mesh, depth, to_patch(*a)?, to_patch(*b)?, &spec.name)
+                    trace_curve(&patch.mesh, depth, to_patch(*a)?, to_patch(*b)?, name)
                         .map_err(|e| anyhow::anyhow!(on_surface(e, patch, &inputs.subdivision)))?
                 }
                 CurveInput::Path(ids) => Curve {
-                    name: spec.name.clone(),
+                    name: name.clone(),
                     vertices: ids.iter().map(|&v| to_patch(v)).collect::<Result<_>>()?,
                 },
             })

@@ -1,7 +1,7 @@
 //! The main job in one process: read, prepare, solve every unit in parallel (results streamed
 //! as they finish), assemble, write; and the part after the solves that `bhf assemble` shares.
 
-use crate::assemble::{assemble_map, measure};
+use crate::assemble::{assemble_map, measure, Outcome};
 use crate::inputs::read_inputs;
 use crate::job::CortexJob;
 use crate::outputs::write_outputs;
@@ -14,7 +14,16 @@ use std::time::Instant;
 
 /// Runs `job` (its config's text is `config`) and returns its summary; `on_unit` hears of
 /// each unit as it is solved (id, seconds). The summary is not written here.
-pub fn run(job: &CortexJob, config: &[u8], mut on_unit: impl FnMut(usize, f64)) -> Result<Summary> {
+pub fn run(job: &CortexJob, config: &[u8], on_unit: impl FnMut(usize, f64)) -> Result<Summary> {
+    run_keeping(job, config, on_unit).map(|(_, _, summary)| summary)
+}
+
+/// [`run`], also returning the first stage's data and the map.
+pub fn run_keeping(
+    job: &CortexJob,
+    config: &[u8],
+    mut on_unit: impl FnMut(usize, f64),
+) -> Result<(Prepared, Outcome, Summary)> {
     let clock = Instant::now();
     let inputs = read_inputs(job, config)?;
     let read = clock.elapsed().as_secs_f64();
@@ -23,7 +32,8 @@ pub fn run(job: &CortexJob, config: &[u8], mut on_unit: impl FnMut(usize, f64)) 
     let clock = Instant::now();
     let solutions = solve_units(&units, |s| on_unit(s.id, s.seconds))?;
     let solve = clock.elapsed().as_secs_f64();
-    finish(&prepared, &solutions, solve, &job.output_dir)
+    let (outcome, summary) = finish_keeping(&prepared, &solutions, solve, &job.output_dir)?;
+    Ok((prepared, outcome, summary))
 }
 
 /// Everything after the solves: assembly, the checks, the distortion figures, the files in
@@ -34,6 +44,15 @@ pub fn finish(
     solve: f64,
     output_dir: &Path,
 ) -> Result<Summary> {
+    finish_keeping(prepared, solutions, solve, output_dir).map(|(_, summary)| summary)
+}
+
+fn finish_keeping(
+    prepared: &Prepared,
+    solutions: &[LocalSolution],
+    solve: f64,
+    output_dir: &Path,
+) -> Result<(Outcome, Summary)> {
     let mut clock = Instant::now();
     let lap = |clock: &mut Instant| {
         let seconds = clock.elapsed().as_secs_f64();
@@ -51,12 +70,6 @@ pub fn finish(
         ("measure".to_string(), measured),
         ("write".to_string(), lap(&mut clock)),
     ];
-    Ok(Summary::new(
-        prepared,
-        solutions,
-        &outcome,
-        &distortion,
-        &stages,
-        outputs,
-    ))
+    let summary = Summary::new(prepared, solutions, &outcome, &distortion, &stages, outputs);
+    Ok((outcome, summary))
 }

@@ -52,7 +52,9 @@ pub use error::IoError;
 pub use freesurfer::{read_label, Label};
 pub use inspect::{inspect_file, ArrayInfo, FileInfo};
 pub use mesh_data::{DataArray, MeshData};
-pub use surface::{read_surface, read_vertex_data, write_curv, write_gifti_data, write_gifti_surface};
+pub use surface::{
+    read_surface, read_vertex_data, write_curv, write_gifti_data, write_gifti_surface,
+};
 
 use format::Format;
 

@@ -264,7 +264,10 @@ pub fn write_gifti_data(path: &Path, arrays: &[DataArray], count: usize) -> Resu
 /// 0xFFFFFF, vertex count, face count, 1 value per vertex, FLOAT32 values), as `lh.sulc` is.
 pub fn write_curv(path: &Path, values: &[f64], faces: usize) -> Result<(), IoError> {
     if values.len() > i32::MAX as usize || faces > i32::MAX as usize {
-        return Err(IoError::new(path, "too many vertices or faces for a curv file"));
+        return Err(IoError::new(
+            path,
+            "too many vertices or faces for a curv file",
+        ));
     }
     let mut bytes = vec![0xFF, 0xFF, 0xFF];
     bytes.extend_from_slice(&(values.len() as i32).to_be_bytes());

@@ -62,11 +62,17 @@ const RESPACING_ROUNDS: usize = 10;
 /// Boundary vertices on either side of a bad face's that are respaced with it.
 const RESPACING_REACH: usize = 2;
 
-/// Maps a disk-topology mesh onto the unit disk, conformally up to discretization, with the
-/// vertex farthest from the boundary at 0; no face folded, none with `|μ|` above
-/// [`FLATTENING_MAX_ABS_MU`] or a Jacobian below [`MIN_JACOBIAN_RATIO`] × the median.
-/// Errors: not a disk, a singular solve, faces that the repair cannot mend.
-pub fn flatten_to_disk(mesh: &TriMesh) -> Result<Flattening, LandmarkError> {
+/// Maps a disk-topology mesh onto the unit disk, conformally up to discretization; no face
+/// folded, none with `|μ|` above [`FLATTENING_MAX_ABS_MU`] or a Jacobian below
+/// [`MIN_JACOBIAN_RATIO`] × the median. `anchors = [centre, axis]` sends `centre` to 0 and
+/// `axis` onto the positive real axis (two maps of one anatomy normalized alike); without
+/// them the vertex farthest from the boundary goes to 0.
+/// Errors: not a disk, an anchor that is a boundary vertex, a singular solve, faces that the
+/// repair cannot mend.
+pub fn flatten_to_disk(
+    mesh: &TriMesh,
+    anchors: Option<[usize; 2]>,
+) -> Result<Flattening, LandmarkError> {
     let topology = mesh.topology();
     let loops = topology.boundary_loops();
     if loops.len() != 1 || topology.euler_characteristic() != 1 {
@@ -76,7 +82,18 @@ pub fn flatten_to_disk(mesh: &TriMesh) -> Result<Flattening, LandmarkError> {
         });
     }
     let boundary = &loops[0];
-    let centre = farthest_from_boundary(mesh, boundary);
+    let on_boundary = topology.boundary_vertex_mask();
+    if let Some(&v) = anchors
+        .iter()
+        .flatten()
+        .find(|&&v| v >= mesh.num_vertices() || on_boundary[v])
+    {
+        return Err(LandmarkError::OnBoundary(
+            "the disk's centre or axis".into(),
+            v,
+        ));
+    }
+    let centre = anchors.map_or_else(|| farthest_from_boundary(mesh, boundary), |[c, _]| c);
     let edges: Vec<(usize, usize, f64)> = topology
         .edges()
         .iter()
@@ -103,6 +120,11 @@ pub fn flatten_to_disk(mesh: &TriMesh) -> Result<Flattening, LandmarkError> {
     for _ in 0..RESPACING_ROUNDS {
         let bad = rebuild_bad_faces(mesh, &mut uv, &fixed, &mut repair.rebuilds)?;
         if bad.is_empty() {
+            if let Some([_, axis]) = anchors {
+                // A rotation: μ, and so every repair, stays as it is.
+                let turn = C64::from_polar(1.0, -uv[axis].arg());
+                uv.iter_mut().for_each(|z| *z *= turn);
+            }
             let quality = map_quality(mesh, &uv);
             return Ok(Flattening {
                 uv,
@@ -350,7 +372,7 @@ mod tests {
         )
         .unwrap();
         let mesh = patch.mesh;
-        let flat = flatten_to_disk(&mesh).unwrap();
+        let flat = flatten_to_disk(&mesh, None).unwrap();
         assert_eq!(flat.quality.flipped_faces, 0);
         assert!(flat.uv.iter().all(|z| z.norm() <= 1.0 + 1e-12));
         // Only the corners of the square are singular for the conformal map.
@@ -401,8 +423,14 @@ mod tests {
             }
         }
         let mesh = TriMesh::new(points.clone(), faces).unwrap();
-        let flat = flatten_to_disk(&mesh).unwrap();
+        let flat = flatten_to_disk(&mesh, None).unwrap();
         assert_eq!(flat.centre, 0);
+        // Anchored at a vertex off the centre: it goes to 0, and the axis vertex onto +x.
+        let (centre, axis) = (at(8, 10), at(20, 60));
+        let anchored = flatten_to_disk(&mesh, Some([centre, axis])).unwrap();
+        assert!(anchored.uv[centre].norm() < 1e-12);
+        assert!(anchored.uv[axis].im.abs() < 1e-12 && anchored.uv[axis].re > 0.0);
+        assert_eq!(anchored.quality.flipped_faces, 0);
         // Up to a rotation: compare moduli.
         let worst = points
             .iter()

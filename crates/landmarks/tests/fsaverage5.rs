@@ -24,7 +24,7 @@ fn the_cortex_disk_flattens_with_low_distortion_and_no_near_degenerate_face() {
     ] {
         let mesh = bhf_io::read_surface(&data(surface)).unwrap();
         let patch = cut_to_disk(&mesh.points, &mesh.triangles, &medial).unwrap();
-        let flat = flatten_to_disk(&patch.mesh).unwrap();
+        let flat = flatten_to_disk(&patch.mesh, None).unwrap();
         let q = flat.quality;
         eprintln!(
             "{surface}: {} vertices, {} faces, mean |mu| {:.4}, p90 {:.3}, max {:.3}, min J/median {:.2e}, {:?}, {:?}",

@@ -37,6 +37,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
         Job::RefineExperiment(job) => experiments::refine::run(&job),
         Job::Cortex(job) => cortex(&job, text.as_bytes()),
+        Job::Registration(job) => summary::emit(
+            &bhf_cortex::register(&job)?,
+            Some(&job.output_dir.join("summary.json")),
+        ),
     }
 }
 

@@ -54,3 +54,92 @@ pub fn assemble(args: &AssembleArgs) -> Result<()> {
     let (s, dir) = bhf_cortex::assemble_dir(&args.work, args.output_dir.as_deref())?;
     summary::emit(&s, Some(&dir.join("summary.json")))
 }
+
+#[derive(Debug, Args)]
+pub struct TargetsArgs {
+    /// The template's cortex config (its curves by name, e.g. from a landmark set).
+    pub config: PathBuf,
+    /// The targets file (JSON): each named curve's target polyline in the disk.
+    #[arg(long)]
+    pub output: PathBuf,
+}
+
+pub fn targets(args: &TargetsArgs) -> Result<()> {
+    let (job, text) = read_job(&args.config)?;
+    let Job::Cortex(job) = job else {
+        bail!(
+            "{}: bhf targets takes a cortex job (job = \"cortex\")",
+            shown(&args.config)
+        );
+    };
+    let targets = bhf_cortex::compute_targets(&job, text.as_bytes())?;
+    crate::create_parent(&args.output)?;
+    let text = serde_json::to_string_pretty(&targets)? + "\n";
+    bhf_io::write_atomic(&args.output, text.as_bytes())?;
+    summary::emit(&targets, None)
+}
+
+#[derive(Debug, Args)]
+pub struct ResampleArgs {
+    /// The output folder of the main job on the subject the data is on.
+    #[arg(long)]
+    pub from: PathBuf,
+    /// The output folder of the main job on the subject the data goes to.
+    #[arg(long)]
+    pub to: PathBuf,
+    /// Per-vertex data on the first subject's surface (GIFTI, FreeSurfer curv).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// `.gii` (GIFTI data) or any other name (FreeSurfer curv); NaN on the medial wall.
+    #[arg(long)]
+    pub output: PathBuf,
+    /// Through the landmark-matching maps (`final`) or the conformal flattenings alone.
+    #[arg(long, value_enum, default_value = "final")]
+    pub map: MapArg,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum MapArg {
+    Final,
+    Flattening,
+}
+
+pub fn resample(args: &ResampleArgs) -> Result<()> {
+    let kind = match args.map {
+        MapArg::Final => bhf_cortex::DiskMapKind::Final,
+        MapArg::Flattening => bhf_cortex::DiskMapKind::Flattening,
+    };
+    let from = bhf_cortex::read_disk_map(&args.from, kind)?;
+    let to = bhf_cortex::read_disk_map(&args.to, kind)?;
+    let arrays = bhf_io::read_vertex_data(&args.data)?;
+    let Some(data) = arrays.into_iter().next() else {
+        bail!("{}: holds no per-vertex array", shown(&args.data));
+    };
+    if data.components != 1 {
+        bail!(
+            "{}: the array '{}' has {} components; expected 1",
+            shown(&args.data),
+            data.name,
+            data.components
+        );
+    }
+    let r = bhf_cortex::resample(&from, &to, &data.values)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", shown(&args.data)))?;
+    crate::create_parent(&args.output)?;
+    let gifti = args
+        .output
+        .to_string_lossy()
+        .to_ascii_lowercase()
+        .contains(".gii");
+    if gifti {
+        bhf_io::write_gifti_data(
+            &args.output,
+            &[bhf_io::DataArray::new(data.name, 1, r.values.clone())],
+            r.vertices,
+        )?;
+    } else {
+        // A closed triangulated sphere-like surface has 2V − 4 faces.
+        bhf_io::write_curv(&args.output, &r.values, 2 * r.vertices - 4)?;
+    }
+    summary::emit(&r, None)
+}

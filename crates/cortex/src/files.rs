@@ -1,0 +1,128 @@
+//! Which files a cortex job reads: given one by one, or found by convention in a FreeSurfer
+//! subject folder or an HCP-style GIFTI set.
+
+use crate::inputs::shown;
+use crate::job::{CortexJob, Hemi, MedialWall, Subject};
+use anyhow::{bail, Result};
+use std::path::{Path, PathBuf};
+
+/// The hemisphere's files.
+#[derive(Debug, Clone)]
+pub struct Files {
+    pub white: PathBuf,
+    pub pial: Option<PathBuf>,
+    pub inflated: Option<PathBuf>,
+    pub sphere: Option<PathBuf>,
+    pub sulc: PathBuf,
+    pub medial_wall: MedialWall,
+    pub hemi: Option<Hemi>,
+}
+
+/// The files of `job`: from its `subject`, or its single-file keys (not both).
+pub fn files(job: &CortexJob) -> Result<Files> {
+    let single = [
+        ("white", job.white.is_some()),
+        ("pial", job.pial.is_some()),
+        ("inflated", job.inflated.is_some()),
+        ("sphere", job.sphere.is_some()),
+        ("sulc", job.sulc.is_some()),
+        ("medial_wall", job.medial_wall.is_some()),
+    ];
+    if let Some(subject) = &job.subject {
+        if let Some((key, _)) = single.iter().find(|(_, given)| *given) {
+            bail!("`{key}` and `subject` are both given: name the hemisphere's files one way");
+        }
+        let mut files = of_subject(subject)?;
+        if let (Some(a), Some(b)) = (files.hemi, job.hemi) {
+            if a != b {
+                bail!(
+                    "`hemi = \"{}\"` but the subject's is \"{}\"",
+                    b.name(),
+                    a.name()
+                );
+            }
+        }
+        files.hemi = files.hemi.or(job.hemi);
+        return Ok(files);
+    }
+    let need = |key: &str, value: &Option<PathBuf>| -> Result<PathBuf> {
+        value
+            .clone()
+            .ok_or_else(|| anyhow::anyhow!("the config needs `{key}` (or a `subject`)"))
+    };
+    Ok(Files {
+        white: need("white", &job.white)?,
+        pial: job.pial.clone(),
+        inflated: job.inflated.clone(),
+        sphere: job.sphere.clone(),
+        sulc: need("sulc", &job.sulc)?,
+        medial_wall: job
+            .medial_wall
+            .clone()
+            .ok_or_else(|| anyhow::anyhow!("the config needs `medial_wall` (or a `subject`)"))?,
+        hemi: job.hemi,
+    })
+}
+
+fn of_subject(subject: &Subject) -> Result<Files> {
+    match (&subject.freesurfer, &subject.gifti) {
+        (Some(dir), None) => {
+            let Some(hemi) = subject.hemi else {
+                bail!("subject = {{ freesurfer = ... }} needs `hemi` (\"lh\" or \"rh\")");
+            };
+            freesurfer(dir, hemi)
+        }
+        (None, Some(g)) => {
+            if subject.hemi.is_none() {
+                Ok(Files {
+                    white: g.white.clone(),
+                    pial: g.pial.clone(),
+                    inflated: g.inflated.clone(),
+                    sphere: g.sphere.clone(),
+                    sulc: g.sulc.clone(),
+                    medial_wall: MedialWall::Mask(g.medial_wall.clone()),
+                    hemi: None,
+                })
+            } else {
+                bail!("subject = {{ gifti = ... }} takes no `hemi`: give it as the job's `hemi`")
+            }
+        }
+        _ => bail!("`subject` needs exactly one of `freesurfer = DIR` and `gifti = {{ ... }}`"),
+    }
+}
+
+/// A FreeSurfer subject: `surf/?h.white` and `?h.sulc`; `?h.pial`, `?h.inflated`,
+/// `?h.sphere.reg` (else `?h.sphere`) when there; the medial wall outside
+/// `label/?h.cortex.label`, else where `surf/?h.thickness` is 0.
+fn freesurfer(dir: &Path, hemi: Hemi) -> Result<Files> {
+    let surf = |name: &str| dir.join("surf").join(format!("{}.{name}", hemi.name()));
+    let required = |path: PathBuf| -> Result<PathBuf> {
+        if path.is_file() {
+            Ok(path)
+        } else {
+            bail!(
+                "{}: missing (a FreeSurfer subject has surf/{}.white, {0}.sulc, and label/{0}.cortex.label or surf/{0}.thickness)",
+                shown(&path),
+                hemi.name()
+            )
+        }
+    };
+    let optional = |path: PathBuf| path.is_file().then_some(path);
+    let label = dir
+        .join("label")
+        .join(format!("{}.cortex.label", hemi.name()));
+    let medial_wall = if label.is_file() {
+        MedialWall::Cortex(label)
+    } else {
+        MedialWall::Thickness(required(surf("thickness"))?)
+    };
+    Ok(Files {
+        white: required(surf("white"))?,
+        pial: optional(surf("pial")),
+        inflated: optional(surf("inflated")),
+        sphere: optional(surf("sphere.reg")).or_else(|| optional(surf("sphere"))),
+        sulc: required(surf("sulc"))?,
+        medial_wall,
+        hemi: Some(hemi),
+    })
+}
