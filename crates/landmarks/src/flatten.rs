@@ -120,10 +120,12 @@ pub fn flatten_to_disk(
     for _ in 0..RESPACING_ROUNDS {
         let bad = rebuild_bad_faces(mesh, &mut uv, &fixed, &mut repair.rebuilds)?;
         if bad.is_empty() {
-            if let Some([_, axis]) = anchors {
-                // A rotation: μ, and so every repair, stays as it is.
-                let turn = C64::from_polar(1.0, -uv[axis].arg());
-                uv.iter_mut().for_each(|z| *z *= turn);
+            if let Some([centre, axis]) = anchors {
+                normalize(&mut uv, centre, axis);
+                // The Möbius map moves the vertices a little: mend what it may have spoiled.
+                if !rebuild_bad_faces(mesh, &mut uv, &fixed, &mut repair.rebuilds)?.is_empty() {
+                    break;
+                }
             }
             let quality = map_quality(mesh, &uv);
             return Ok(Flattening {
@@ -143,6 +145,17 @@ pub fn flatten_to_disk(
     Err(LandmarkError::FlatteningDegenerate(
         bad_faces(mesh, &uv).len(),
     ))
+}
+
+/// The disk's automorphism `z ↦ e^{iθ}(z − a)/(1 − ā z)`, `a = uv[centre]`, applied to every
+/// vertex, with θ putting `axis` on the positive real axis: `centre` goes exactly to 0 (the
+/// discrete harmonic map puts its pole only near 0), the boundary stays on the circle.
+fn normalize(uv: &mut [C64], centre: usize, axis: usize) {
+    let a = uv[centre];
+    let mobius = |z: C64| (z - a) / (C64::new(1.0, 0.0) - a.conj() * z);
+    uv.iter_mut().for_each(|z| *z = mobius(*z));
+    let turn = C64::from_polar(1.0, -uv[axis].arg());
+    uv.iter_mut().for_each(|z| *z *= turn);
 }
 
 /// Faces folded, above [`FLATTENING_MAX_ABS_MU`], or below [`MIN_JACOBIAN_RATIO`] × the
