@@ -1443,3 +1443,51 @@ fn shared_targets_put_both_hemispheres_curves_at_the_same_places() {
     );
     assert_fails_with(&["run", path_str(&missing)], &["partial.json", "calcarine"]);
 }
+
+#[test]
+fn the_registration_job_tables_both_alignments_and_draws_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    // The shipped configs, their paths made absolute.
+    let copy = |name: &str| {
+        let text = std::fs::read_to_string(format!("{root}/configs/{name}"))
+            .unwrap()
+            .replace("\"data/", &format!("\"{root}/data/"));
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let (fixed, moving) = (
+        copy("cortex_fsaverage5_named.toml"),
+        copy("cortex_fsaverage5_right_named.toml"),
+    );
+    let config = dir.path().join("registration.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "job = \"registration\"\noutput_dir = \"{}\"\nfixed = \"{}\"\nmoving = \"{}\"\nfixed_data = \"{root}/data/fsaverage5/curv_left.gii.gz\"\nmoving_data = \"{root}/data/fsaverage5/curv_right.gii.gz\"\n",
+            path_str(&dir.path().join("out")),
+            path_str(&fixed),
+            path_str(&moving)
+        ),
+    )
+    .unwrap();
+    let s = bhf_ok(&["run", path_str(&config)]);
+    let rows = s["alignment"].as_array().unwrap();
+    assert_eq!(rows[0]["maps"], "conformal");
+    assert_eq!(rows[1]["maps"], "landmarks");
+    // With the landmarks every named curve lies on the shared target: no distance left; and
+    // the curvature lines up better than through the conformal maps alone.
+    assert!(rows[1]["mean_curve_distance"].as_f64().unwrap() <= 1e-9);
+    assert!(rows[0]["mean_curve_distance"].as_f64().unwrap() > 0.01);
+    assert!(rows[1]["data_correlation"].as_f64() > rows[0]["data_correlation"].as_f64());
+    for f in [
+        "registration.png",
+        "targets.json",
+        "summary.json",
+        "fixed/flat.vtp",
+        "moving/flat.vtp",
+    ] {
+        assert!(dir.path().join("out").join(f).exists(), "{f}");
+    }
+}
