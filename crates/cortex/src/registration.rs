@@ -251,20 +251,27 @@ fn draw_curves(img: &mut Image, view: &View2, prepared: &Prepared, uv: &[C64], c
     }
 }
 
-fn panel_of_fixed(fixed: &Prepared, uv: &[C64], data: &[f64]) -> Image {
+/// The fixed hemisphere's disk coloured by `values` (per surface vertex), with its curves.
+fn disk_panel(fixed: &Prepared, uv: &[C64], values: &[f64]) -> (Image, View2) {
     let p = points(uv);
     let view = View2::fit(&p, PANEL, PANEL, 0.02);
     let mut img = Image::new(PANEL, PANEL, WHITE);
+    let values = on_patch(fixed, values);
     draw_scalar_field(
         &mut img,
         &view,
         &fixed.faces,
         &p,
-        &on_patch(fixed, data),
+        &values,
         RANGE,
         Colormap::CoolWarm,
     );
     draw_curves(&mut img, &view, fixed, uv, BLACK);
+    (img, view)
+}
+
+fn panel_of_fixed(fixed: &Prepared, uv: &[C64], data: &[f64]) -> Image {
+    let (img, _) = disk_panel(fixed, uv, data);
     titled(&img, "fixed: its curvature, its curves", BLACK, WHITE, 1)
 }
 
@@ -276,19 +283,7 @@ fn panel(
     moving_uv: &[C64],
     a: &Alignment,
 ) -> Image {
-    let p = points(fixed_uv);
-    let view = View2::fit(&p, PANEL, PANEL, 0.02);
-    let mut img = Image::new(PANEL, PANEL, WHITE);
-    draw_scalar_field(
-        &mut img,
-        &view,
-        &fixed.faces,
-        &p,
-        &on_patch(fixed, carried),
-        RANGE,
-        Colormap::CoolWarm,
-    );
-    draw_curves(&mut img, &view, fixed, fixed_uv, BLACK);
+    let (mut img, view) = disk_panel(fixed, fixed_uv, carried);
     draw_curves(&mut img, &view, moving, moving_uv, [255, 200, 0]);
     titled(
         &img,

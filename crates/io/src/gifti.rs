@@ -797,16 +797,7 @@ pub(crate) fn encode_surface(
     for (t, tri) in triangles.iter().enumerate() {
         check_ids("triangle", t, tri, n)?;
     }
-    for a in arrays {
-        check_array_length("point", a, n)?;
-        if let Some(v) = a.values.iter().find(|&&v| !fits_f32(v)) {
-            return Err(format!(
-                "point array '{}' holds {v}, which is beyond the FLOAT32 range",
-                a.name
-            ));
-        }
-    }
-    check_arrays("point", arrays, n)?;
+    check_point_arrays(arrays, n)?;
 
     let coords: Vec<f32> = points.iter().flatten().map(|&c| c as f32).collect();
     let ids: Vec<i32> = triangles.iter().flatten().map(|&i| i as i32).collect();
@@ -852,16 +843,7 @@ pub(crate) fn encode_data(arrays: &[DataArray], n: usize) -> Problem<Vec<u8>> {
     if arrays.is_empty() {
         return Err("no data array to write".into());
     }
-    for a in arrays {
-        check_array_length("point", a, n)?;
-        if let Some(v) = a.values.iter().find(|&&v| !fits_f32(v)) {
-            return Err(format!(
-                "point array '{}' holds {v}, which is beyond the FLOAT32 range",
-                a.name
-            ));
-        }
-    }
-    check_arrays("point", arrays, n)?;
+    check_point_arrays(arrays, n)?;
     let mut xml = header(arrays.len());
     push_data_arrays(&mut xml, arrays, n)?;
     xml.push_str("</GIFTI>\n");
@@ -904,6 +886,20 @@ fn push_data_arrays(xml: &mut String, arrays: &[DataArray], n: usize) -> Problem
         )?;
     }
     Ok(())
+}
+
+/// Each array `n` tuples long, within FLOAT32 range, names unique.
+fn check_point_arrays(arrays: &[DataArray], n: usize) -> Problem<()> {
+    for a in arrays {
+        check_array_length("point", a, n)?;
+        if let Some(v) = a.values.iter().find(|&&v| !fits_f32(v)) {
+            return Err(format!(
+                "point array '{}' holds {v}, which is beyond the FLOAT32 range",
+                a.name
+            ));
+        }
+    }
+    check_arrays("point", arrays, n)
 }
 
 fn fits_f32(v: f64) -> bool {

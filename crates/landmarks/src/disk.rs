@@ -1,7 +1,7 @@
 //! Cutting a surface down to the disk the pipeline parameterizes.
 
 use crate::LandmarkError;
-use bhf_mesh::TriMesh;
+use bhf_mesh::{reindexed, TriMesh};
 
 /// A disk cut from a larger surface, with the map between their vertex ids.
 #[derive(Debug, Clone)]
@@ -111,18 +111,11 @@ pub fn patch_of_faces(
     if kept.is_empty() {
         return Err(LandmarkError::NothingLeft);
     }
+    let (patch_faces, original) = reindexed(faces, kept, positions.len());
     let mut local = vec![None; positions.len()];
-    let mut original = Vec::new();
-    for &v in kept.iter().flat_map(|&t| &faces[t]) {
-        if local[v].is_none() {
-            local[v] = Some(original.len());
-            original.push(v);
-        }
+    for (i, &v) in original.iter().enumerate() {
+        local[v] = Some(i);
     }
-    let patch_faces = kept
-        .iter()
-        .map(|&t| faces[t].map(|v| local[v].expect("kept")))
-        .collect();
     let mesh = TriMesh::new(
         original.iter().map(|&v| positions[v]).collect(),
         patch_faces,

@@ -12,7 +12,7 @@
 //! settled by the same rebuilds from the last stage's μ), halving a stage that does not settle.
 
 use crate::LandmarkError;
-use bhf_mesh::{differentials, map_quality, LinearBeltramiSolver, TriMesh, C64};
+use bhf_mesh::{differentials, map_quality, reindexed, LinearBeltramiSolver, TriMesh, C64};
 
 /// A local landmark-matching map on a region.
 #[derive(Debug, Clone, PartialEq)]
@@ -162,18 +162,8 @@ fn farthest_from_target(f: &[C64], goals: &[(usize, C64)]) -> (usize, f64) {
 
 /// The region's faces as a mesh of their own, and each of its vertices' patch id.
 fn submesh(mesh: &TriMesh, region: &[bool]) -> Result<(TriMesh, Vec<usize>), LandmarkError> {
-    let mut local = vec![usize::MAX; mesh.num_vertices()];
-    let mut original = Vec::new();
-    let mut faces = Vec::new();
-    for (_, face) in mesh.faces().iter().enumerate().filter(|&(t, _)| region[t]) {
-        faces.push(face.map(|v| {
-            if local[v] == usize::MAX {
-                local[v] = original.len();
-                original.push(v);
-            }
-            local[v]
-        }));
-    }
+    let kept: Vec<usize> = (0..mesh.num_faces()).filter(|&t| region[t]).collect();
+    let (faces, original) = reindexed(mesh.faces(), &kept, mesh.num_vertices());
     let positions = original.iter().map(|&v| mesh.positions()[v]).collect();
     Ok((TriMesh::new(positions, faces)?, original))
 }

@@ -28,6 +28,7 @@ mod laplacian;
 mod lbs;
 mod mesh;
 mod plmap;
+mod reindex;
 mod subdivide;
 mod topology;
 
@@ -42,6 +43,7 @@ pub use plmap::{
     beltrami_coefficients, count_flipped, differential, differentials, distortion_threshold,
     first_reach, jacobians, map_quality, Differential, MapQuality,
 };
+pub use reindex::reindexed;
 pub use subdivide::{subdivide_midpoints, Subdivided};
 pub use topology::Topology;
 

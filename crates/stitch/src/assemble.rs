@@ -12,7 +12,7 @@
 
 use crate::{LocalSolution, Plan};
 use bhf_inpaint::{inpaint_from, InpaintError, InpaintOptions, Inpainting};
-use bhf_mesh::{MeshError, TriMesh, C64};
+use bhf_mesh::{reindexed, MeshError, TriMesh, C64};
 use rayon::prelude::*;
 use thiserror::Error;
 
@@ -167,20 +167,7 @@ impl Band {
 
 /// The faces `faces` of `mesh` as a mesh of their own, and the patch id of its vertices.
 fn submesh(mesh: &TriMesh, faces: &[usize]) -> (Result<TriMesh, MeshError>, Vec<usize>) {
-    let mut local = vec![usize::MAX; mesh.num_vertices()];
-    let mut vertices = Vec::new();
-    let sub_faces: Vec<[usize; 3]> = faces
-        .iter()
-        .map(|&t| {
-            mesh.faces()[t].map(|v| {
-                if local[v] == usize::MAX {
-                    local[v] = vertices.len();
-                    vertices.push(v);
-                }
-                local[v]
-            })
-        })
-        .collect();
+    let (sub_faces, vertices) = reindexed(mesh.faces(), faces, mesh.num_vertices());
     let positions = vertices.iter().map(|&v| mesh.positions()[v]).collect();
     (TriMesh::new(positions, sub_faces), vertices)
 }

@@ -5,7 +5,7 @@
 
 use crate::Subproblem;
 use bhf_landmarks::{match_landmarks, LandmarkError};
-use bhf_mesh::{count_flipped, MeshError, TriMesh, C64};
+use bhf_mesh::{count_flipped, reindexed, MeshError, TriMesh, C64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -44,21 +44,12 @@ impl Unit {
         subproblem: &Subproblem,
         curves: &[(String, Vec<usize>, Vec<C64>)],
     ) -> Self {
+        let (faces, vertices) =
+            reindexed(mesh.faces(), &subproblem.region_faces, mesh.num_vertices());
         let mut local = vec![usize::MAX; mesh.num_vertices()];
-        let mut vertices = Vec::new();
-        let faces = subproblem
-            .region_faces
-            .iter()
-            .map(|&t| {
-                mesh.faces()[t].map(|v| {
-                    if local[v] == usize::MAX {
-                        local[v] = vertices.len();
-                        vertices.push(v);
-                    }
-                    local[v]
-                })
-            })
-            .collect();
+        for (i, &v) in vertices.iter().enumerate() {
+            local[v] = i;
+        }
         Self {
             id: subproblem.id,
             positions: vertices.iter().map(|&v| mesh.positions()[v]).collect(),
