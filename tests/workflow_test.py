@@ -139,8 +139,10 @@ def resume():
     config = workflow_config(folder, many)
     work = folder / "work" / many[0].stem
     command = [str(SNAKEMAKE), "-s", "workflows/Snakefile", "--configfile", str(config), "--cores", "1"]
-    process = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                               text=True, start_new_session=True)
+    # The log goes to a file: a pipe nobody reads would fill and block Snakemake.
+    log = open(folder / "interrupted.log", "w")
+    process = subprocess.Popen(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT,
+                               start_new_session=True)
     deadline = time.time() + 300
     while time.time() < deadline:
         solved = list((work / "solutions").glob("*.bin")) if (work / "solutions").exists() else []
@@ -151,6 +153,7 @@ def resume():
         time.sleep(0.05)
     os.killpg(process.pid, signal.SIGTERM)
     process.wait(timeout=120)
+    log.close()
     units = json.loads((work / "manifest.json").read_text())["units"]
     done = sorted(p.name for p in (work / "solutions").glob("*.bin"))
     if not 0 < len(done) < len(units):
