@@ -1,6 +1,8 @@
 //! End-to-end tests of the `bhf` binary: what a user types, what lands on disk, and how bad
 //! input is refused (non-zero exit, a message naming the file and the problem, no output).
 
+mod bad_input;
+
 use bhf_io::read_mesh;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -72,6 +72,7 @@ pub enum Command {
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     init_logging();
+    on_interrupt_remove_outputs()?;
     if std::env::var_os("BHF_FAER_PARALLEL").is_none() {
         faer::set_global_parallelism(faer::Par::Seq);
     }
@@ -97,6 +98,26 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
+/// On SIGINT or SIGTERM: remove every output not yet committed, say so on one line, and exit
+/// with 128 + the signal's number (130, 143), as shells and workflow engines expect.
+fn on_interrupt_remove_outputs() -> anyhow::Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            let _frozen = bhf_io::abandon_outputs();
+            let name = if signal == SIGINT {
+                "SIGINT"
+            } else {
+                "SIGTERM"
+            };
+            eprintln!("error: interrupted by {name}; the outputs not yet complete were removed");
+            std::process::exit(128 + signal);
+        }
+    });
+    Ok(())
+}
+
 fn init_logging() {
     let filter = tracing_subscriber::EnvFilter::try_from_env("BHF_LOG")
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
@@ -104,16 +125,6 @@ fn init_logging() {
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
         .try_init();
-}
-
-/// Creates the folder an output file goes into, so `--output out/x.vtp` works on a fresh
-/// checkout.
-pub(crate) fn create_parent(path: &std::path::Path) -> anyhow::Result<()> {
-    match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir)
-            .map_err(|e| anyhow::anyhow!("{}: cannot create its folder: {e}", shown(path))),
-        _ => Ok(()),
-    }
 }
 
 /// An error and its causes on one line, each cause said once: a cause whose text the message

@@ -5,7 +5,7 @@ use crate::assemble::Outcome;
 use crate::inputs::shown;
 use crate::prepare::Prepared;
 use anyhow::{Context, Result};
-use bhf_io::{DataArray, MeshData};
+use bhf_io::{DataArray, MeshData, OutputSet};
 use bhf_mesh::{differentials, C64};
 use bhf_render::{draw_polyline, draw_scalar_field, titled, Colormap, Image, View2, BLACK, WHITE};
 use std::path::Path;
@@ -20,10 +20,15 @@ pub const OUTPUTS: [&str; 6] = [
     "summary.json",
 ];
 
-/// Writes every output but the summary into `dir`; returns the paths of all of them.
-pub fn write_outputs(dir: &Path, prepared: &Prepared, outcome: &Outcome) -> Result<Vec<String>> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("{}: cannot create the output folder", shown(dir)))?;
+/// Stages every output but the summary for `dir` in `outputs`; returns the final paths of all
+/// of them.
+pub fn write_outputs(
+    outputs: &mut OutputSet,
+    dir: &Path,
+    prepared: &Prepared,
+    outcome: &Outcome,
+) -> Result<Vec<String>> {
+    let mut put = |name: &str| outputs.stage(&dir.join(name));
     let map = &outcome.map;
     let mesh = prepared.mesh()?;
     let d = differentials(&mesh, map);
@@ -67,7 +72,7 @@ pub fn write_outputs(dir: &Path, prepared: &Prepared, outcome: &Outcome) -> Resu
         tcoords: Some("uv".into()),
         ..Default::default()
     };
-    bhf_io::write_mesh(&dir.join("surface.vtp"), &surface)?;
+    bhf_io::write_mesh(&put("surface.vtp")?, &surface)?;
     let flat_points: Vec<[f64; 3]> = map.iter().map(|z| [z.re, z.im, 0.0]).collect();
     let flat = MeshData {
         points: flat_points.clone(),
@@ -76,15 +81,15 @@ pub fn write_outputs(dir: &Path, prepared: &Prepared, outcome: &Outcome) -> Resu
         tcoords: Some("uv".into()),
         ..surface.clone()
     };
-    bhf_io::write_mesh(&dir.join("flat.vtp"), &flat)?;
+    bhf_io::write_mesh(&put("flat.vtp")?, &flat)?;
     bhf_io::write_gifti_surface(
-        &dir.join("flat.gii"),
+        &put("flat.gii")?,
         &flat_points,
         &prepared.faces,
         &[DataArray::new("sulc", 1, prepared.sulc.clone())],
     )?;
-    bhf_io::write_mesh(&dir.join("landmarks.vtp"), &landmarks(prepared, map))?;
-    bhf_io::write_atomic(&dir.join("flat.png"), &figure(prepared, map).to_png())?;
+    bhf_io::write_mesh(&put("landmarks.vtp")?, &landmarks(prepared, map))?;
+    bhf_io::write_atomic(&put("flat.png")?, &figure(prepared, map).to_png())?;
     Ok(OUTPUTS.iter().map(|f| shown(&dir.join(f))).collect())
 }
 

@@ -10,6 +10,7 @@ use crate::run::run_keeping;
 use crate::summary::Summary;
 use crate::targets::Targets;
 use anyhow::{bail, Context, Result};
+use bhf_io::OutputSet;
 use bhf_mesh::C64;
 use bhf_render::{
     colorbar, draw_polyline, draw_scalar_field, hstack, titled, vstack, Colormap, Image, View2,
@@ -55,13 +56,12 @@ pub struct RegistrationSummary {
 /// `output_dir/targets.json`), carries `moving_data` onto the fixed hemisphere through the
 /// landmark maps and through the conformal flattenings, and measures both; writes
 /// `registration.png` and the hemispheres' outputs under `output_dir/fixed` and `/moving`.
-pub fn register(job: &RegistrationJob) -> Result<RegistrationSummary> {
+pub fn register(job: &RegistrationJob, outputs: &mut OutputSet) -> Result<RegistrationSummary> {
     let dir = &job.output_dir;
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("{}: cannot create the output folder", shown(dir)))?;
     let (mut fixed_job, fixed_text) = read_cortex(&job.fixed)?;
     fixed_job.output_dir = dir.join("fixed");
-    let (fixed, fixed_map, fixed_summary) = run_keeping(&fixed_job, &fixed_text, |_, _| {})?;
+    let (fixed, fixed_map, fixed_summary) =
+        run_keeping(&fixed_job, &fixed_text, outputs, |_, _| {})?;
     let targets = Targets {
         template_plan_id: fixed_summary.plan_id.clone(),
         curves: fixed
@@ -70,7 +70,8 @@ pub fn register(job: &RegistrationJob) -> Result<RegistrationSummary> {
             .map(|c| (c.name.clone(), c.polyline.clone()))
             .collect(),
     };
-    let targets_path = dir.join("targets.json");
+    // The moving job reads the targets where they are staged: the set is not committed yet.
+    let targets_path = outputs.stage(&dir.join("targets.json"))?;
     bhf_io::write_atomic(
         &targets_path,
         (serde_json::to_string_pretty(&targets)? + "\n").as_bytes(),
@@ -78,7 +79,8 @@ pub fn register(job: &RegistrationJob) -> Result<RegistrationSummary> {
     let (mut moving_job, moving_text) = read_cortex(&job.moving)?;
     moving_job.output_dir = dir.join("moving");
     moving_job.targets = Some(targets_path.clone());
-    let (moving, moving_map, moving_summary) = run_keeping(&moving_job, &moving_text, |_, _| {})?;
+    let (moving, moving_map, moving_summary) =
+        run_keeping(&moving_job, &moving_text, outputs, |_, _| {})?;
     let fixed_data = read_values(&job.fixed_data)?;
     let moving_data = read_values(&job.moving_data)?;
     let mut alignment = Vec::new();
@@ -116,7 +118,10 @@ pub fn register(job: &RegistrationJob) -> Result<RegistrationSummary> {
     }
     let reference = panel_of_fixed(&fixed, &fixed_map.map, &fixed_data);
     let figure = figure(reference, panels);
-    bhf_io::write_atomic(&dir.join("registration.png"), &figure.to_png())?;
+    bhf_io::write_atomic(
+        &outputs.stage(&dir.join("registration.png"))?,
+        &figure.to_png(),
+    )?;
     Ok(RegistrationSummary {
         job: "registration",
         fixed: fixed_summary,

@@ -8,20 +8,27 @@ use crate::outputs::write_outputs;
 use crate::prepare::{prepare, Prepared};
 use crate::summary::Summary;
 use anyhow::Result;
+use bhf_io::OutputSet;
 use bhf_stitch::{solve_units, LocalSolution};
 use std::path::Path;
 use std::time::Instant;
 
-/// Runs `job` (its config's text is `config`) and returns its summary; `on_unit` hears of
-/// each unit as it is solved (id, seconds). The summary is not written here.
-pub fn run(job: &CortexJob, config: &[u8], on_unit: impl FnMut(usize, f64)) -> Result<Summary> {
-    run_keeping(job, config, on_unit).map(|(_, _, summary)| summary)
+/// Runs `job` (its config's text is `config`) and returns its summary; its files are staged in
+/// `outputs`; `on_unit` hears of each unit as it is solved (id, seconds). The summary is not written here.
+pub fn run(
+    job: &CortexJob,
+    config: &[u8],
+    outputs: &mut OutputSet,
+    on_unit: impl FnMut(usize, f64),
+) -> Result<Summary> {
+    run_keeping(job, config, outputs, on_unit).map(|(_, _, summary)| summary)
 }
 
 /// [`run`], also returning the first stage's data and the map.
 pub fn run_keeping(
     job: &CortexJob,
     config: &[u8],
+    outputs: &mut OutputSet,
     mut on_unit: impl FnMut(usize, f64),
 ) -> Result<(Prepared, Outcome, Summary)> {
     let clock = Instant::now();
@@ -32,19 +39,21 @@ pub fn run_keeping(
     let clock = Instant::now();
     let solutions = solve_units(&units, |s| on_unit(s.id, s.seconds))?;
     let solve = clock.elapsed().as_secs_f64();
-    let (outcome, summary) = finish_keeping(&prepared, &solutions, solve, &job.output_dir)?;
+    let (outcome, summary) =
+        finish_keeping(&prepared, &solutions, solve, &job.output_dir, outputs)?;
     Ok((prepared, outcome, summary))
 }
 
 /// Everything after the solves: assembly, the checks, the distortion figures, the files in
-/// `output_dir`, the summary. `solve` is the solves' seconds.
+/// `output_dir` (staged in `outputs`), the summary. `solve` is the solves' seconds.
 pub fn finish(
     prepared: &Prepared,
     solutions: &[LocalSolution],
     solve: f64,
     output_dir: &Path,
+    outputs: &mut OutputSet,
 ) -> Result<Summary> {
-    finish_keeping(prepared, solutions, solve, output_dir).map(|(_, summary)| summary)
+    finish_keeping(prepared, solutions, solve, output_dir, outputs).map(|(_, summary)| summary)
 }
 
 fn finish_keeping(
@@ -52,6 +61,7 @@ fn finish_keeping(
     solutions: &[LocalSolution],
     solve: f64,
     output_dir: &Path,
+    outputs: &mut OutputSet,
 ) -> Result<(Outcome, Summary)> {
     let mut clock = Instant::now();
     let lap = |clock: &mut Instant| {
@@ -63,7 +73,7 @@ fn finish_keeping(
     let assemble = lap(&mut clock);
     let distortion = measure(prepared, &outcome);
     let measured = lap(&mut clock);
-    let outputs = write_outputs(output_dir, prepared, &outcome)?;
+    let outputs = write_outputs(outputs, output_dir, prepared, &outcome)?;
     let stages = vec![
         ("solve".to_string(), solve),
         ("assemble".to_string(), assemble),

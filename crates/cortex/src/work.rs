@@ -12,6 +12,7 @@ use crate::prepare::{prepare, Prepared};
 use crate::run::finish;
 use crate::summary::{hex, Summary};
 use anyhow::{bail, Context, Result};
+use bhf_io::OutputSet;
 use bhf_stitch::codec::{self, Kind, PlanId, FORMAT_VERSION};
 use bhf_stitch::{solve_unit, LocalSolution, Unit};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
@@ -50,21 +51,26 @@ pub struct UnitEntry {
     pub solution: String,
 }
 
-/// `bhf plan`: reads and prepares `job` (config text `config`) and writes the work folder.
-pub fn plan_to_dir(job: &CortexJob, config: &[u8], dir: &Path) -> Result<Manifest> {
+/// `bhf plan`: reads and prepares `job` (config text `config`) and stages the work folder's
+/// files in `outputs`.
+pub fn plan_to_dir(
+    job: &CortexJob,
+    config: &[u8],
+    dir: &Path,
+    outputs: &mut OutputSet,
+) -> Result<Manifest> {
     let clock = Instant::now();
     let inputs = read_inputs(job, config)?;
     let read = clock.elapsed().as_secs_f64();
     let (mut prepared, units) = prepare(job, &inputs)?;
     prepared.stages.insert(0, ("read".into(), read));
     let id = prepared.digest;
-    std::fs::create_dir_all(dir.join("units"))
-        .with_context(|| format!("{}: cannot create the work folder", shown(dir)))?;
-    let plan = write_work(dir, "plan.bin", Kind::Plan, &id, &prepared)?;
+    let plan = write_work(outputs, dir, "plan.bin", Kind::Plan, &id, &prepared)?;
     let units = units
         .iter()
         .map(|unit| {
             let file = write_work(
+                outputs,
                 dir,
                 &format!("units/{}.bin", unit.id),
                 Kind::Unit,
@@ -90,7 +96,7 @@ pub fn plan_to_dir(job: &CortexJob, config: &[u8], dir: &Path) -> Result<Manifes
         units,
     };
     let text = serde_json::to_string_pretty(&manifest)? + "\n";
-    bhf_io::write_atomic(&dir.join("manifest.json"), text.as_bytes())?;
+    bhf_io::write_atomic(&outputs.stage(&dir.join("manifest.json"))?, text.as_bytes())?;
     Ok(manifest)
 }
 
@@ -106,15 +112,14 @@ pub struct SolveReport {
     pub output: String,
 }
 
-/// `bhf solve`: solves the unit in `unit_path` and writes its solution to `output`.
-pub fn solve_file(unit_path: &Path, output: &Path) -> Result<SolveReport> {
+/// `bhf solve`: solves the unit in `unit_path` and stages its solution for `output`.
+pub fn solve_file(unit_path: &Path, output: &Path, outputs: &mut OutputSet) -> Result<SolveReport> {
     let (id, unit): (PlanId, Unit) = read_work(unit_path, Kind::Unit)?;
     let solution = solve_unit(&unit).with_context(|| shown(unit_path))?;
-    if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("{}: cannot create its folder", shown(output)))?;
-    }
-    bhf_io::write_atomic(output, &codec::encode(Kind::Solution, &id, &solution))?;
+    bhf_io::write_atomic(
+        &outputs.stage(output)?,
+        &codec::encode(Kind::Solution, &id, &solution),
+    )?;
     Ok(SolveReport {
         unit: unit.id,
         plan_id: hex(&id),
@@ -127,8 +132,13 @@ pub fn solve_file(unit_path: &Path, output: &Path) -> Result<SolveReport> {
 }
 
 /// `bhf assemble`: reads the plan and every solution of the work folder `dir` and writes
-/// the outputs into `output_dir` (default: the config's); returns the summary and the folder.
-pub fn assemble_dir(dir: &Path, output_dir: Option<&Path>) -> Result<(Summary, PathBuf)> {
+/// the outputs for `output_dir` (default: the config's) into `outputs`; returns the summary and
+/// the folder.
+pub fn assemble_dir(
+    dir: &Path,
+    output_dir: Option<&Path>,
+    outputs: &mut OutputSet,
+) -> Result<(Summary, PathBuf)> {
     let plan_path = dir.join("plan.bin");
     let (id, prepared): (PlanId, Prepared) = read_work(&plan_path, Kind::Plan)?;
     let solutions = prepared
@@ -170,11 +180,12 @@ pub fn assemble_dir(dir: &Path, output_dir: Option<&Path>) -> Result<(Summary, P
     let output_dir: PathBuf =
         output_dir.map_or_else(|| PathBuf::from(&prepared.output_dir), Path::to_path_buf);
     let solve = solutions.iter().map(|s| s.seconds).sum();
-    let summary = finish(&prepared, &solutions, solve, &output_dir)?;
+    let summary = finish(&prepared, &solutions, solve, &output_dir, outputs)?;
     Ok((summary, output_dir))
 }
 
 fn write_work<T: Serialize>(
+    outputs: &mut OutputSet,
     dir: &Path,
     name: &str,
     kind: Kind,
@@ -182,7 +193,7 @@ fn write_work<T: Serialize>(
     value: &T,
 ) -> Result<FileEntry> {
     let bytes = codec::encode(kind, id, value);
-    bhf_io::write_atomic(&dir.join(name), &bytes)?;
+    bhf_io::write_atomic(&outputs.stage(&dir.join(name))?, &bytes)?;
     Ok(FileEntry {
         file: name.to_string(),
         bytes: bytes.len(),

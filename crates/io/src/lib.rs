@@ -38,6 +38,7 @@ mod gifti;
 mod inspect;
 mod legacy_read;
 mod mesh_data;
+mod output_set;
 mod panic_guard;
 mod surface;
 mod vtk_write;
@@ -52,6 +53,7 @@ pub use error::IoError;
 pub use freesurfer::{read_label, Label};
 pub use inspect::{inspect_file, ArrayInfo, FileInfo};
 pub use mesh_data::{DataArray, MeshData};
+pub use output_set::{abandon_outputs, OutputSet};
 pub use surface::{
     read_surface, read_vertex_data, write_curv, write_gifti_data, write_gifti_surface,
 };

@@ -134,9 +134,11 @@ fn write_figure(path: &Path, rows: &[Row]) -> Result<()> {
         }
     }
     let plot = loglog_plot(&series, "vertices", "seconds per BHF direction", 720, 520);
-    crate::create_parent(path)?;
-    bhf_io::write_atomic(path, &plot.to_png())
-        .with_context(|| format!("writing the figure {}", path.display()))
+    let mut outputs = bhf_io::OutputSet::new();
+    bhf_io::write_atomic(&outputs.stage(path)?, &plot.to_png())
+        .with_context(|| format!("writing the figure {}", path.display()))?;
+    outputs.commit()?;
+    Ok(())
 }
 
 fn parse_refinement(text: &str) -> Result<(usize, usize)> {

@@ -45,8 +45,9 @@ pub fn run(args: &GridArgs) -> Result<()> {
         ));
         data.point_data.push(complex_array("f_true", &truth, 3));
     }
-    crate::create_parent(&args.output)?;
-    bhf_io::write_mesh(&args.output, &data)?;
+    let mut outputs = bhf_io::OutputSet::new();
+    bhf_io::write_mesh(&outputs.stage(&args.output)?, &data)?;
+    outputs.commit()?;
     tracing::info!(
         "wrote {}: {} points, {} triangles",
         args.output.display(),

@@ -5,7 +5,7 @@ use crate::{progress, shown, summary};
 use anyhow::{Context, Result};
 use bhf_flow::{CauchyOptions, Method, Solver};
 use bhf_inpaint::{inpaint, InpaintOptions, InpaintRecord, Inpainting, MuFill};
-use bhf_io::DataArray;
+use bhf_io::{DataArray, OutputSet};
 use bhf_mesh::{map_quality, C64};
 use clap::Args;
 use serde::Serialize;
@@ -74,16 +74,24 @@ pub fn run(args: &InpaintArgs) -> Result<()> {
         ..Default::default()
     };
     options.step.cauchy.method = args.cauchy;
-    let summary = inpaint_file(&args.input, &args.output, &args.unknown_field, &options)?;
-    summary::emit(&summary, args.summary.as_deref())
+    let mut outputs = OutputSet::new();
+    let summary = inpaint_file(
+        &args.input,
+        &args.output,
+        &args.unknown_field,
+        &options,
+        &mut outputs,
+    )?;
+    summary::emit(outputs, &summary, args.summary.as_deref())
 }
 
-/// Reads, inpaints and writes one map file; the summary of the run.
+/// Reads and inpaints one map file, staging the result in `outputs`; the summary of the run.
 pub fn inpaint_file(
     input: &Path,
     output: &Path,
     unknown_field: &str,
     options: &InpaintOptions,
+    outputs: &mut OutputSet,
 ) -> Result<InpaintSummary> {
     let clock = Instant::now();
     let domain = read_domain(input)?;
@@ -91,7 +99,7 @@ pub fn inpaint_file(
     let unknown = read_mask(input, &domain.data, unknown_field)?;
     let result = run_inpaint(&domain, &f0, &unknown, options)
         .with_context(|| format!("{}: cannot inpaint", shown(input)))?;
-    write_inpainting(output, &domain, &result, &unknown)?;
+    write_inpainting(&outputs.stage(output)?, &domain, &result, &unknown)?;
     Ok(summarize(
         (input, output),
         &domain,
@@ -136,7 +144,6 @@ pub fn write_inpainting(
         1,
         unknown.iter().map(|&u| f64::from(u8::from(u))).collect(),
     ));
-    crate::create_parent(output)?;
     bhf_io::write_mesh(output, &out)?;
     Ok(())
 }

@@ -6,6 +6,7 @@ use anyhow::{bail, Result};
 use bhf_flow::{
     reconstruct, CauchyOptions, FixedPoints, IterationRecord, Method, ReconstructOptions,
 };
+use bhf_io::OutputSet;
 use bhf_mesh::{map_quality, TriMesh};
 use clap::Args;
 use serde::Serialize;
@@ -86,8 +87,8 @@ pub fn run(args: &ReconstructArgs) -> Result<()> {
         &result.map,
         vec![complex_array("mu_target", &target, 2)],
     );
-    crate::create_parent(&args.output)?;
-    bhf_io::write_mesh(&args.output, &out)?;
+    let mut outputs = OutputSet::new();
+    bhf_io::write_mesh(&outputs.stage(&args.output)?, &out)?;
     let summary = Summary {
         command: "reconstruct",
         cauchy: options.step.cauchy,
@@ -105,7 +106,7 @@ pub fn run(args: &ReconstructArgs) -> Result<()> {
         seconds: clock.elapsed().as_secs_f64(),
         history: result.history,
     };
-    summary::emit(&summary, args.summary.as_deref())
+    summary::emit(outputs, &summary, args.summary.as_deref())
 }
 
 /// `--fixed P,Q`, checked against the mesh, or the vertices at 0 and 1.

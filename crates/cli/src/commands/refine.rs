@@ -4,6 +4,7 @@ use crate::map_file::{complex_array, map_output, read_domain, read_map, Domain};
 use crate::{progress, shown, summary};
 use anyhow::{bail, Context, Result};
 use bhf_flow::{CauchyOptions, Method, Solver};
+use bhf_io::OutputSet;
 use bhf_mesh::{grid, map_quality, TriMesh, C64};
 use bhf_refine::{refine, RefineOptions, RefineRecord, Refinement};
 use clap::Args;
@@ -72,17 +73,27 @@ pub fn run(args: &RefineArgs) -> Result<()> {
         ..Default::default()
     };
     options.step.cauchy.method = args.cauchy;
-    let s = refine_file(&args.input, args.factor, args.fine, &args.output, &options)?;
-    summary::emit(&s, args.summary.as_deref())
+    let mut outputs = OutputSet::new();
+    let s = refine_file(
+        &args.input,
+        args.factor,
+        args.fine,
+        &args.output,
+        &options,
+        &mut outputs,
+    )?;
+    summary::emit(outputs, &s, args.summary.as_deref())
 }
 
-/// Reads a coarse grid map, refines it by `factor` (or to `fine` cells) and writes it.
+/// Reads a coarse grid map, refines it by `factor` (or to `fine` cells) and stages it in
+/// `outputs`.
 pub fn refine_file(
     input: &Path,
     factor: Option<usize>,
     fine: Option<usize>,
     output: &Path,
     options: &RefineOptions,
+    outputs: &mut OutputSet,
 ) -> Result<RefineSummary> {
     let clock = Instant::now();
     let domain = read_domain(input)?;
@@ -102,8 +113,7 @@ pub fn refine_file(
         &result.map,
         vec![complex_array("mu_target", &result.target_mu, 2)],
     );
-    crate::create_parent(output)?;
-    bhf_io::write_mesh(output, &out)?;
+    bhf_io::write_mesh(&outputs.stage(output)?, &out)?;
     let quality = map_quality(&fine_mesh, &result.map);
     Ok(RefineSummary {
         command: "refine",

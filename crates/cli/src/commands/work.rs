@@ -4,6 +4,7 @@
 use crate::config::{read_job, Job};
 use crate::{shown, summary};
 use anyhow::{bail, Result};
+use bhf_io::OutputSet;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -42,17 +43,21 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
             shown(&args.config)
         );
     };
-    let manifest = bhf_cortex::plan_to_dir(&job, text.as_bytes(), &args.work)?;
-    summary::emit(&manifest, None)
+    let mut outputs = OutputSet::new();
+    let manifest = bhf_cortex::plan_to_dir(&job, text.as_bytes(), &args.work, &mut outputs)?;
+    summary::emit(outputs, &manifest, None)
 }
 
 pub fn solve(args: &SolveArgs) -> Result<()> {
-    summary::emit(&bhf_cortex::solve_file(&args.unit, &args.output)?, None)
+    let mut outputs = OutputSet::new();
+    let report = bhf_cortex::solve_file(&args.unit, &args.output, &mut outputs)?;
+    summary::emit(outputs, &report, None)
 }
 
 pub fn assemble(args: &AssembleArgs) -> Result<()> {
-    let (s, dir) = bhf_cortex::assemble_dir(&args.work, args.output_dir.as_deref())?;
-    summary::emit(&s, Some(&dir.join("summary.json")))
+    let mut outputs = OutputSet::new();
+    let (s, dir) = bhf_cortex::assemble_dir(&args.work, args.output_dir.as_deref(), &mut outputs)?;
+    summary::emit(outputs, &s, Some(&dir.join("summary.json")))
 }
 
 #[derive(Debug, Args)]
@@ -73,10 +78,8 @@ pub fn targets(args: &TargetsArgs) -> Result<()> {
         );
     };
     let targets = bhf_cortex::compute_targets(&job, text.as_bytes())?;
-    crate::create_parent(&args.output)?;
-    let text = serde_json::to_string_pretty(&targets)? + "\n";
-    bhf_io::write_atomic(&args.output, text.as_bytes())?;
-    summary::emit(&targets, None)
+    let outputs = OutputSet::new();
+    summary::emit(outputs, &targets, Some(&args.output))
 }
 
 #[derive(Debug, Args)]
@@ -125,7 +128,8 @@ pub fn resample(args: &ResampleArgs) -> Result<()> {
     }
     let r = bhf_cortex::resample(&from, &to, &data.values)
         .map_err(|e| anyhow::anyhow!("{}: {e}", shown(&args.data)))?;
-    crate::create_parent(&args.output)?;
+    let mut outputs = OutputSet::new();
+    let staged = outputs.stage(&args.output)?;
     let gifti = args
         .output
         .to_string_lossy()
@@ -133,13 +137,13 @@ pub fn resample(args: &ResampleArgs) -> Result<()> {
         .contains(".gii");
     if gifti {
         bhf_io::write_gifti_data(
-            &args.output,
+            &staged,
             &[bhf_io::DataArray::new(data.name, 1, r.values.clone())],
             r.vertices,
         )?;
     } else {
         // A closed triangulated sphere-like surface has 2V − 4 faces.
-        bhf_io::write_curv(&args.output, &r.values, 2 * r.vertices - 4)?;
+        bhf_io::write_curv(&staged, &r.values, 2 * r.vertices - 4)?;
     }
-    summary::emit(&r, None)
+    summary::emit(outputs, &r, None)
 }

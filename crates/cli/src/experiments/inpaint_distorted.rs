@@ -8,7 +8,7 @@ use crate::{shown, summary};
 use anyhow::{ensure, Result};
 use bhf_flow::{mu_residual_l2, Solver};
 use bhf_inpaint::{interpolate_coordinates, linear_beltrami_inpainting, CoordinateInterpolation};
-use bhf_io::{DataArray, MeshData};
+use bhf_io::{DataArray, MeshData, OutputSet};
 use bhf_mesh::{beltrami_coefficients, grid, map_quality, AnalyticMap, TriMesh, C64};
 use bhf_render::{draw_checker_map, hstack, titled, Image, View2, BLACK, WHITE};
 use serde::Serialize;
@@ -68,18 +68,23 @@ pub fn run(job: &InpaintExperimentJob) -> Result<()> {
         .map(|z| (z.re - centre.re).abs() < hw && (z.im - centre.im).abs() < hw)
         .collect();
     let dir = &job.output_dir;
-    std::fs::create_dir_all(dir)?;
+    let mut set = OutputSet::new();
     let input = MeshData {
         point_data: vec![complex_array("f", &truth, 3), mask_array(&unknown)],
         ..plain(&mesh)
     };
-    bhf_io::write_mesh(&dir.join("input.vtp"), &input)?;
+    bhf_io::write_mesh(&set.stage(&dir.join("input.vtp"))?, &input)?;
 
     let domain = Domain { data: input, mesh };
     let clock = Instant::now();
     let result = run_inpaint(&domain, &truth, &unknown, &job.options)?;
     let bhf_seconds = clock.elapsed().as_secs_f64();
-    write_inpainting(&dir.join("bhf.vtp"), &domain, &result, &unknown)?;
+    write_inpainting(
+        &set.stage(&dir.join("bhf.vtp"))?,
+        &domain,
+        &result,
+        &unknown,
+    )?;
     let mesh = &domain.mesh;
     let mut maps = vec![("BHF inpainting", "bhf", result.map.clone(), bhf_seconds)];
     let mut outputs = vec!["input.vtp".to_string(), "bhf.vtp".to_string()];
@@ -88,7 +93,7 @@ pub fn run(job: &InpaintExperimentJob) -> Result<()> {
     let lbs_seconds = clock.elapsed().as_secs_f64();
     // Reported and drawn like the baselines, but a folded map never becomes a map file.
     if lbs.flipped_faces == 0 {
-        outputs.push(write_map(dir, "lbs", mesh, &lbs.map, &unknown)?);
+        outputs.push(write_map(&mut set, dir, "lbs", mesh, &lbs.map, &unknown)?);
     }
     maps.push(("linear Beltrami solver", "lbs", lbs.map, lbs_seconds));
     for (label, name, method) in [
@@ -106,7 +111,7 @@ pub fn run(job: &InpaintExperimentJob) -> Result<()> {
         let clock = Instant::now();
         let map = interpolate_coordinates(job.n, &truth, &unknown, method);
         let seconds = clock.elapsed().as_secs_f64();
-        outputs.push(write_map(dir, name, mesh, &map, &unknown)?);
+        outputs.push(write_map(&mut set, dir, name, mesh, &map, &unknown)?);
         maps.push((label, name, map, seconds));
     }
     let rows: Vec<Row> = maps
@@ -114,8 +119,11 @@ pub fn run(job: &InpaintExperimentJob) -> Result<()> {
         .map(|(_, name, map, s)| row(name, mesh, map, &truth, &unknown, &result.target_mu, *s))
         .collect();
     let figure = figure(mesh, &truth, &maps, &unknown, job.panel_pixels);
-    bhf_io::write_atomic(&dir.join("comparison.png"), &figure.to_png())?;
-    bhf_io::write_atomic(&dir.join("comparison.md"), table(&rows).as_bytes())?;
+    bhf_io::write_atomic(&set.stage(&dir.join("comparison.png"))?, &figure.to_png())?;
+    bhf_io::write_atomic(
+        &set.stage(&dir.join("comparison.md"))?,
+        table(&rows).as_bytes(),
+    )?;
     outputs.extend(["comparison.png".into(), "comparison.md".into()]);
     let outputs = outputs.iter().map(|f| shown(&dir.join(f))).collect();
     let s = Summary {
@@ -132,11 +140,12 @@ pub fn run(job: &InpaintExperimentJob) -> Result<()> {
         outputs,
     };
     eprint!("{}", table(&s.rows));
-    summary::emit(&s, Some(&dir.join("summary.json")))
+    summary::emit(set, &s, Some(&dir.join("summary.json")))
 }
 
-/// Writes `NAME.vtp` (the map and the mask) into `dir`; its file name.
+/// Stages `NAME.vtp` (the map and the mask) for `dir`; its file name.
 fn write_map(
+    set: &mut OutputSet,
     dir: &Path,
     name: &str,
     mesh: &TriMesh,
@@ -146,7 +155,7 @@ fn write_map(
     let file = format!("{name}.vtp");
     let mut out = map_output(mesh, map, Vec::new());
     out.point_data.push(mask_array(unknown));
-    bhf_io::write_mesh(&dir.join(&file), &out)?;
+    bhf_io::write_mesh(&set.stage(&dir.join(&file))?, &out)?;
     Ok(file)
 }
 

@@ -8,7 +8,7 @@ use crate::map_file::{complex_array, map_output, Domain};
 use crate::{shown, summary};
 use anyhow::{ensure, Result};
 use bhf_flow::{mu_residual_l2, Solver};
-use bhf_io::MeshData;
+use bhf_io::{MeshData, OutputSet};
 use bhf_mesh::{beltrami_coefficients, dual_edges, grid, map_quality, AnalyticMap, TriMesh, C64};
 use bhf_refine::{interpolate_grid_map, linear_beltrami_refinement, GridInterpolation};
 use bhf_render::{
@@ -90,10 +90,13 @@ pub fn run(job: &RefineExperimentJob) -> Result<()> {
     let f0 = map.apply(&coarse.source_points());
     let truth = map.apply(&fine.source_points());
     let dir = &job.output_dir;
-    std::fs::create_dir_all(dir)?;
+    let mut set = OutputSet::new();
     let coarse_file = map_file(&coarse, &f0, job.case);
-    bhf_io::write_mesh(&dir.join("coarse.vtp"), &coarse_file)?;
-    bhf_io::write_mesh(&dir.join("truth.vtp"), &map_file(&fine, &truth, job.case))?;
+    bhf_io::write_mesh(&set.stage(&dir.join("coarse.vtp"))?, &coarse_file)?;
+    bhf_io::write_mesh(
+        &set.stage(&dir.join("truth.vtp"))?,
+        &map_file(&fine, &truth, job.case),
+    )?;
 
     let domain = Domain {
         data: coarse_file,
@@ -135,7 +138,7 @@ pub fn run(job: &RefineExperimentJob) -> Result<()> {
             file.cell_data
                 .push(complex_array("mu_target", &result.target_mu, 2));
         }
-        bhf_io::write_mesh(&dir.join(format!("{name}.vtp")), &file)?;
+        bhf_io::write_mesh(&set.stage(&dir.join(format!("{name}.vtp")))?, &file)?;
         outputs.push(format!("{name}.vtp"));
     }
     let rows: Vec<Row> = maps
@@ -150,8 +153,11 @@ pub fn run(job: &RefineExperimentJob) -> Result<()> {
             texture_figure(&domain.mesh, &f0, &fine, &truth, &maps, job.panel_pixels)
         }
     };
-    bhf_io::write_atomic(&dir.join("comparison.png"), &figure.to_png())?;
-    bhf_io::write_atomic(&dir.join("comparison.md"), table(&rows).as_bytes())?;
+    bhf_io::write_atomic(&set.stage(&dir.join("comparison.png"))?, &figure.to_png())?;
+    bhf_io::write_atomic(
+        &set.stage(&dir.join("comparison.md"))?,
+        table(&rows).as_bytes(),
+    )?;
     outputs.extend(["comparison.png".into(), "comparison.md".into()]);
     let s = Summary {
         experiment: format!(
@@ -172,7 +178,7 @@ pub fn run(job: &RefineExperimentJob) -> Result<()> {
         outputs: outputs.iter().map(|f| shown(&dir.join(f))).collect(),
     };
     eprint!("{}", table(&s.rows));
-    summary::emit(&s, Some(&dir.join("summary.json")))
+    summary::emit(set, &s, Some(&dir.join("summary.json")))
 }
 
 /// A map file; on the surface the map is also the point array `uv` in [0,1]², set as TCoords.
