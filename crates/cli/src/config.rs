@@ -27,7 +27,7 @@ impl Job {
     /// as that kind's table, so that an error names the key it is about (``in
     /// `options.solver` ``): a serde internally tagged enum buffers the table and loses it.
     fn parse(text: &str) -> Result<Self, String> {
-        let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| toml_error(&e))?;
         let kind = match table.remove("job") {
             Some(toml::Value::String(kind)) => kind,
             Some(other) => return Err(format!("`job` must be a string, not {other}")),
@@ -44,8 +44,104 @@ impl Job {
                 "unknown job `{other}`, expected one of `inpaint`, `inpaint_experiment`, `refine`, `refine_experiment`, `cortex`, `registration`"
             )),
         };
-        job.map_err(|e| e.to_string())
+        let job: Self = job.map_err(|e| toml_error(&e))?;
+        job.check()?;
+        Ok(job)
     }
+
+    /// The value checks serde cannot make (ranges, sizes), each naming its key.
+    fn check(&self) -> Result<(), String> {
+        match self {
+            Self::Inpaint(job) => check_iterations(job.options.max_iterations),
+            Self::Refine(job) => {
+                check_iterations(job.options.max_iterations)?;
+                match (job.factor, job.fine) {
+                    (Some(0), _) => Err("factor must be at least 1".into()),
+                    (_, Some(h)) => check_grid("fine", h),
+                    _ => Ok(()),
+                }
+            }
+            Self::InpaintExperiment(job) => {
+                check_iterations(job.options.max_iterations)?;
+                check_panel(job.panel_pixels)?;
+                if !(8..=1024).contains(&job.n) {
+                    return Err(format!("n must be between 8 and 1024, got {}", job.n));
+                }
+                let w = job.hole_half_width;
+                if !(w > 0.0 && w < 0.5) {
+                    return Err(format!("hole_half_width must be in (0, 0.5), got {w}"));
+                }
+                Ok(())
+            }
+            Self::RefineExperiment(job) => {
+                check_iterations(job.options.max_iterations)?;
+                check_panel(job.panel_pixels)?;
+                let fine = job.coarse.checked_mul(job.factor).unwrap_or(usize::MAX);
+                if job.coarse < 4 || job.factor < 1 || fine > 1024 {
+                    return Err(format!(
+                        "coarse must be at least 4, factor at least 1 and coarse × factor at most 1024, got coarse = {} and factor = {}",
+                        job.coarse, job.factor
+                    ));
+                }
+                Ok(())
+            }
+            Self::Cortex(job) => job.check(),
+            Self::Registration(_) => Ok(()),
+        }
+    }
+}
+
+/// The largest grid, in cells per side, a command makes: 4097² vertices, ~1 GiB of map.
+pub const MAX_GRID: usize = 4096;
+
+/// Checks a grid size (cells per side) given under `key`.
+pub fn check_grid(key: &str, cells: usize) -> Result<(), String> {
+    if (1..=MAX_GRID).contains(&cells) {
+        Ok(())
+    } else {
+        Err(format!(
+            "{key} must be between 1 and {MAX_GRID} cells per side, got {cells}"
+        ))
+    }
+}
+
+fn check_iterations(n: usize) -> Result<(), String> {
+    if n == 0 {
+        return Err("options.max_iterations must be at least 1".into());
+    }
+    Ok(())
+}
+
+fn check_panel(pixels: usize) -> Result<(), String> {
+    if !(64..=4096).contains(&pixels) {
+        return Err(format!(
+            "panel_pixels must be between 64 and 4096, got {pixels}"
+        ));
+    }
+    Ok(())
+}
+
+/// A TOML error on one line: where (line and column, or the key), then what. The toml crate's
+/// own text quotes the offending line under a caret over several lines.
+fn toml_error(e: &toml::de::Error) -> String {
+    let text = e.to_string();
+    let mut lines: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| {
+            !l.is_empty()
+                && !l.starts_with('|')
+                && !l.split('|').next().is_some_and(|n| {
+                    !n.trim().is_empty() && n.trim().chars().all(|c| c.is_ascii_digit())
+                })
+        })
+        .collect();
+    // serde's key path ("in `options.solver`") comes last; it reads better first.
+    if lines.len() > 1 && lines.last().is_some_and(|l| l.starts_with("in `")) {
+        let key = lines.pop().expect("checked");
+        lines.insert(0, key);
+    }
+    lines.join(": ")
 }
 
 /// `bhf refine` from a config file: `factor` or `fine` sets the fine grid.

@@ -69,6 +69,9 @@ pub enum Command {
     Inspect(commands::inspect::InspectArgs),
 }
 
+/// The most worker threads `--threads` takes.
+pub const MAX_THREADS: usize = 1024;
+
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     init_logging();
@@ -77,7 +80,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         faer::set_global_parallelism(faer::Par::Seq);
     }
     if let Some(threads) = cli.threads {
-        anyhow::ensure!(threads > 0, "--threads must be at least 1");
+        // More threads than this only wait on each other; thousands take minutes to start.
+        anyhow::ensure!(
+            (1..=MAX_THREADS).contains(&threads),
+            "--threads must be between 1 and {MAX_THREADS}, got {threads}"
+        );
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build_global()?;

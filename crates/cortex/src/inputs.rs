@@ -11,6 +11,10 @@ use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::path::Path;
 
+/// The most triangles the main job takes after subdivision: ~2.5 million vertices, an order of
+/// magnitude above a native-resolution hemisphere, and what fits in a few GiB.
+pub const MAX_FACES: usize = 5_000_000;
+
 /// Everything the main job reads, as plain data on the (subdivided) surface's vertices.
 #[derive(Debug, Clone)]
 pub struct Inputs {
@@ -86,6 +90,17 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
     } else {
         white.triangles
     };
+    let faces = 4usize
+        .checked_pow(job.subdivide as u32)
+        .and_then(|k| k.checked_mul(triangles.len()))
+        .filter(|&f| f <= MAX_FACES);
+    anyhow::ensure!(
+        faces.is_some(),
+        "{}: subdivide = {} would make more than {MAX_FACES} triangles from its {}",
+        shown(&files.white),
+        job.subdivide,
+        triangles.len()
+    );
     let (subdivision, triangles) = Subdivision::new(job.subdivide, count, triangles)
         .with_context(|| format!("{}: cannot subdivide", shown(&files.white)))?;
     let curves = curves

@@ -132,6 +132,24 @@ impl Default for BandOptions {
 }
 
 impl BandOptions {
+    /// The ranges the flow needs, each naming its key.
+    fn check(&self) -> Result<(), String> {
+        if self.max_iterations == 0 {
+            return Err("max_iterations must be at least 1".into());
+        }
+        if !(self.stall_tolerance >= 0.0 && self.stall_tolerance < 1.0) {
+            return Err(format!(
+                "stall_tolerance must be in [0, 1), got {}",
+                self.stall_tolerance
+            ));
+        }
+        let m = self.step.max_abs_mu;
+        if !(m > 0.0 && m < 1.0) {
+            return Err(format!("step.max_abs_mu must be in (0, 1), got {m}"));
+        }
+        Ok(())
+    }
+
     /// The inpainting options these stand for.
     pub fn inpaint_options(&self) -> InpaintOptions {
         InpaintOptions {
@@ -235,6 +253,31 @@ fn default_region_radius() -> f64 {
 }
 
 impl CortexJob {
+    /// The value checks serde cannot make, each naming its key.
+    pub fn check(&self) -> Result<(), String> {
+        let r = self.region_radius;
+        if !(r > 0.0 && r <= 2.0) {
+            return Err(format!(
+                "region_radius must be in (0, 2] (a distance in the unit disk), got {r}"
+            ));
+        }
+        if self.subdivide > 4 {
+            return Err(format!(
+                "subdivide must be at most 4 (each step makes 4 times the triangles), got {}",
+                self.subdivide
+            ));
+        }
+        if let Some(k) = self.groups.iter().flatten().position(Vec::is_empty) {
+            return Err(format!(
+                "groups: group {k} is empty; every subproblem needs a curve"
+            ));
+        }
+        if let Some(c) = self.curves.iter().find(|c| c.name.trim().is_empty()) {
+            return Err(format!("curves: a curve has an empty name ({:?})", c.name));
+        }
+        self.bands.check().map_err(|e| format!("bands.{e}"))
+    }
+
     /// The surface flattened: as configured, else mid-thickness with a pial surface, else white.
     pub fn flattened(&self) -> SurfaceKind {
         self.flatten.unwrap_or(if self.pial.is_some() {

@@ -8,8 +8,8 @@ use crate::subdivision::Subdivision;
 use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{
-    check_curves, cut_to_disk, flatten_to_disk, patch_of_faces, target_positions, trace_curve,
-    Curve, LandmarkError, Patch,
+    check_curves, check_targets, cut_to_disk, flatten_to_disk, patch_of_faces, target_positions,
+    trace_curve, Curve, LandmarkError, Patch,
 };
 use bhf_mesh::{TriMesh, C64};
 use bhf_stitch::{plan, Plan, Subproblem, Unit};
@@ -157,29 +157,35 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
             on_surface(e, &patch, &inputs.subdivision)
         )
     })?;
-    let planned: Vec<PlannedCurve> = inputs
+    let polylines: Vec<Vec<C64>> = inputs
         .curves
         .iter()
         .zip(&curves)
-        .map(|(input, curve)| {
-            let polyline = match &input.target {
-                CurveTarget::Straighten => vec![
-                    flat.uv[curve.vertices[0]],
-                    flat.uv[*curve.vertices.last().expect("checked: ≥ 2 vertices")],
-                ],
-                CurveTarget::Polyline(points) => {
-                    points.iter().map(|&[x, y]| C64::new(x, y)).collect()
-                }
-            };
-            PlannedCurve {
-                name: curve.name.clone(),
-                vertices: curve.vertices.clone(),
-                targets: target_positions(&patch.mesh, curve, &polyline)
-                    .iter()
-                    .map(|z| [z.re, z.im])
-                    .collect(),
-                polyline: polyline.iter().map(|z| [z.re, z.im]).collect(),
-            }
+        .map(|(input, curve)| match &input.target {
+            CurveTarget::Straighten => vec![
+                flat.uv[curve.vertices[0]],
+                flat.uv[*curve.vertices.last().expect("checked: ≥ 2 vertices")],
+            ],
+            CurveTarget::Polyline(points) => points.iter().map(|&[x, y]| C64::new(x, y)).collect(),
+        })
+        .collect();
+    let named: Vec<(&str, &[C64])> = curves
+        .iter()
+        .zip(&polylines)
+        .map(|(c, p)| (c.name.as_str(), p.as_slice()))
+        .collect();
+    check_targets(&named).context("the landmark targets")?;
+    let planned: Vec<PlannedCurve> = curves
+        .iter()
+        .zip(&polylines)
+        .map(|(curve, polyline)| PlannedCurve {
+            name: curve.name.clone(),
+            vertices: curve.vertices.clone(),
+            targets: target_positions(&patch.mesh, curve, polyline)
+                .iter()
+                .map(|z| [z.re, z.im])
+                .collect(),
+            polyline: polyline.iter().map(|z| [z.re, z.im]).collect(),
         })
         .collect();
     lap("trace", &mut clock);

@@ -4,6 +4,8 @@ use thiserror::Error;
 /// Why a map cannot be inpainted as asked.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum InpaintError {
+    #[error("max_iterations is 0: the flow needs at least one iteration")]
+    NoIterations,
     #[error("no vertex is marked unknown: there is nothing to inpaint")]
     NothingUnknown,
     #[error("every vertex is marked unknown: there is nothing to extend from")]

@@ -210,6 +210,9 @@ impl Problem {
         unknown: &[bool],
         options: &InpaintOptions,
     ) -> Result<Self, InpaintError> {
+        if options.max_iterations == 0 && options.solver == Solver::Bhf {
+            return Err(InpaintError::NoIterations);
+        }
         let known: Vec<bool> = unknown.iter().map(|&u| !u).collect();
         let known_face = check_input(mesh, f0, &known)?;
         let mu0 = beltrami_coefficients(mesh, f0);

@@ -166,7 +166,8 @@ pub fn check_curves(mesh: &TriMesh, curves: &[Curve]) -> Result<(), LandmarkErro
                         v,
                     ))
                 }
-                _ => owner[v] = Some(c),
+                Some(_) => return Err(LandmarkError::RevisitsVertex(curve.name.clone(), v)),
+                None => owner[v] = Some(c),
             }
         }
     }

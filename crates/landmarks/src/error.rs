@@ -24,6 +24,14 @@ pub enum LandmarkError {
     NotAPath { curve: String, a: usize, b: usize },
     #[error("curves {0} and {1} cross or touch at vertex {2}")]
     Crossing(String, String, usize),
+    #[error("curve {0} visits vertex {1} twice; a landmark curve is a simple path")]
+    RevisitsVertex(String, usize),
+    #[error("curve {curve}: bad target: {problem}")]
+    BadTarget { curve: String, problem: String },
+    #[error("the targets of curves {0} and {1} cross or touch; targets must be disjoint simple polylines")]
+    TargetsCross(String, String),
+    #[error("the target of curve {0} crosses itself; targets must be simple polylines")]
+    TargetCrossesItself(String),
     #[error("curve {0}: no path joins its end points on the patch")]
     NoPath(String),
     #[error("curve {0} touches the patch boundary at vertex {1}; landmarks must lie inside")]

@@ -14,6 +14,7 @@ mod disk;
 mod error;
 mod flatten;
 mod matching;
+mod targets;
 
 pub use curves::{check_curves, target_positions, trace_curve, Curve};
 pub use disk::{cut_to_disk, patch_of_faces, Patch, Trimmed, PENINSULA_FRACTION};
@@ -22,3 +23,4 @@ pub use flatten::{
     flatten_to_disk, Flattening, FlatteningRepair, FLATTENING_MAX_ABS_MU, MIN_JACOBIAN_RATIO,
 };
 pub use matching::{match_landmarks, Matching, MATCHING_MAX_ABS_MU};
+pub use targets::check_targets;

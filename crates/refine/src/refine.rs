@@ -10,6 +10,8 @@ use thiserror::Error;
 /// Why a refinement cannot run.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum RefineError {
+    #[error("max_iterations is 0: the flow needs at least one iteration")]
+    NoIterations,
     #[error("the fine grid must have a whole number of cells per coarse cell: {fine} is not a multiple of {coarse}")]
     NotDivisible { fine: usize, coarse: usize },
     #[error("the coarse map folds {0} of its faces: it is not a diffeomorphism")]
@@ -105,6 +107,9 @@ pub fn refine(
     options: &RefineOptions,
     progress: impl FnMut(&RefineRecord),
 ) -> Result<Refinement, RefineError> {
+    if options.max_iterations == 0 && options.solver == Solver::Bhf {
+        return Err(RefineError::NoIterations);
+    }
     let grids = Grids::new(coarse, f0, fine)?;
     match options.solver {
         Solver::Bhf => flow_refinement(coarse, f0, fine, grids, options, progress),

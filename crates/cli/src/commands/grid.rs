@@ -1,7 +1,7 @@
 //! `bhf grid`: the regular grid on [-1,1]², optionally carrying the μ of a known map.
 
 use crate::map_file::complex_array;
-use anyhow::{ensure, Result};
+use anyhow::Result;
 use bhf_io::MeshData;
 use bhf_mesh::{beltrami_coefficients, grid, AnalyticMap};
 use clap::Args;
@@ -22,11 +22,7 @@ pub struct GridArgs {
 }
 
 pub fn run(args: &GridArgs) -> Result<()> {
-    ensure!(
-        args.n >= 1 && args.n <= 4096,
-        "--n must be between 1 and 4096, got {}",
-        args.n
-    );
+    crate::config::check_grid("--n", args.n).map_err(anyhow::Error::msg)?;
     let mesh = grid(args.n);
     let mut data = MeshData {
         points: mesh.positions().to_vec(),

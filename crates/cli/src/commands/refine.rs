@@ -1,6 +1,7 @@
 //! `bhf refine`: Algorithm 2 on a map file known on a regular grid.
 
 use crate::map_file::{complex_array, map_output, read_domain, read_map, Domain};
+use crate::config::check_grid;
 use crate::{progress, shown, summary};
 use anyhow::{bail, Context, Result};
 use bhf_flow::{CauchyOptions, Method, Solver};
@@ -99,11 +100,12 @@ pub fn refine_file(
     let domain = read_domain(input)?;
     let l = grid_cells(input, &domain.mesh)?;
     let h = match (factor, fine) {
-        (Some(k), None) if k >= 1 => k * l,
+        (Some(k), None) if k >= 1 => k.saturating_mul(l),
         (None, Some(h)) => h,
         (Some(_), None) => bail!("--factor must be at least 1"),
         _ => bail!("give the fine size as --factor K or --fine H"),
     };
+    check_grid("the fine grid", h).map_err(anyhow::Error::msg)?;
     let f0 = read_map(input, &domain.data, "f")?;
     let fine_mesh = grid(h);
     let result = run_refine(&domain, &f0, &fine_mesh, options)

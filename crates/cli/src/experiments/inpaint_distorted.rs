@@ -46,15 +46,6 @@ struct Summary {
 
 pub fn run(job: &InpaintExperimentJob) -> Result<()> {
     ensure!(
-        job.n >= 8 && job.n <= 1024,
-        "n must be between 8 and 1024, got {}",
-        job.n
-    );
-    ensure!(
-        job.hole_half_width > 0.0 && job.hole_half_width < 0.5,
-        "hole_half_width must be in (0, 0.5)"
-    );
-    ensure!(
         job.options.solver == Solver::Bhf,
         "options.solver: the experiment runs both solvers (rows bhf and lbs); leave the key out"
     );

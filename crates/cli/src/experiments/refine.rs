@@ -77,10 +77,6 @@ fn mesh(n: usize, case: RefineCase) -> TriMesh {
 
 pub fn run(job: &RefineExperimentJob) -> Result<()> {
     ensure!(
-        job.coarse >= 4 && job.factor >= 1 && job.coarse * job.factor <= 1024,
-        "coarse ≥ 4, factor ≥ 1, coarse·factor ≤ 1024"
-    );
-    ensure!(
         job.options.solver == Solver::Bhf,
         "options.solver: the experiment runs both solvers (rows bhf and lbs); leave the key out"
     );
