@@ -103,3 +103,187 @@ fn an_interrupt_while_solving_or_writing_leaves_nothing_and_says_so() {
     };
     interrupt("TERM", 143, &[], staging);
 }
+
+/// Runs `bhf args` in `dir` and asserts the one-line refusal and that `dir` holds only `keep`.
+fn refused_in(dir: &Path, args: &[&str], expect: &[&str], keep: &[&str]) {
+    let out = bhf(args);
+    assert_one_line(&out, expect);
+    let mut keep: Vec<String> = keep.iter().map(|s| s.to_string()).collect();
+    keep.sort();
+    assert_eq!(tree(dir), keep, "{args:?}: left behind");
+}
+
+#[test]
+fn sizes_and_counts_that_cannot_work_are_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let input = d.join("in.vtp");
+    super::grid_map_file(&input, 8, |p| p, |p| p[0].abs() < 0.3 && p[1].abs() < 0.3);
+    let out = d.join("out/o.vtp");
+    let (i, o) = (path_str(&input), path_str(&out));
+    let cases: [(&[&str], &[&str]); 7] = [
+        (
+            &[
+                "inpaint",
+                "--input",
+                i,
+                "--output",
+                o,
+                "--max-iterations",
+                "0",
+            ],
+            &["in.vtp", "max_iterations is 0"],
+        ),
+        (
+            &[
+                "refine",
+                "--input",
+                i,
+                "--output",
+                o,
+                "--factor",
+                "2",
+                "--max-iterations",
+                "0",
+            ],
+            &["in.vtp", "max_iterations is 0"],
+        ),
+        (
+            &["refine", "--input", i, "--output", o, "--fine", "0"],
+            &["fine grid", "between 1 and 4096", "got 0"],
+        ),
+        (
+            &["refine", "--input", i, "--output", o, "--factor", "100000"],
+            &["fine grid", "got 800000"],
+        ),
+        (
+            &["refine", "--input", i, "--output", o, "--fine", "600000"],
+            &["fine grid", "got 600000"],
+        ),
+        (
+            &["--threads", "100000", "grid", "--n", "4", "--output", o],
+            &["--threads", "between 1 and 1024"],
+        ),
+        (&["grid", "--n", "0", "--output", o], &["--n", "got 0"]),
+    ];
+    for (args, expect) in cases {
+        refused_in(d, args, expect, &["in.vtp"]);
+    }
+}
+
+/// The shipped cortex config in `dir`, edited, and its refusal: one line naming the config
+/// and holding `expect`; no output folder.
+fn cortex_refuses(edit: &[(&str, &str)], expect: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let config = cortex_config(dir.path(), edit);
+    let out = bhf(&["run", path_str(&config)]);
+    let mut expect = expect.to_vec();
+    expect.push("cortex.toml");
+    assert_one_line(&out, &expect);
+    assert_eq!(tree(dir.path()), ["cortex.toml"], "{expect:?}: left behind");
+}
+
+#[test]
+fn a_cortex_config_with_values_that_cannot_work_is_refused_by_key() {
+    let groups = "groups = [[0, 1, 2], [3, 4]]";
+    let with = |extra: &str| format!("{groups}\n{extra}");
+    let cases: [(String, &[&str]); 8] = [
+        (
+            "groups = [[0, 1, 2, 3, 4], []]".into(),
+            &["group 1 is empty"],
+        ),
+        (with("region_radius = 0"), &["region_radius", "got 0"]),
+        (with("region_radius = -0.1"), &["region_radius", "got -0.1"]),
+        (with("region_radius = nan"), &["region_radius", "got NaN"]),
+        (
+            with("subdivide = 30"),
+            &["subdivide", "at most 4", "got 30"],
+        ),
+        (
+            with("[bands]\nmax_iterations = 0"),
+            &["bands.max_iterations"],
+        ),
+        (
+            with("[bands]\nstep.max_abs_mu = 1.5"),
+            &["bands.step.max_abs_mu"],
+        ),
+        (
+            with("[bands]\nstall_tolerance = nan"),
+            &["bands.stall_tolerance"],
+        ),
+    ];
+    for (edit, expect) in cases {
+        cortex_refuses(&[(groups, &edit)], expect);
+    }
+}
+
+#[test]
+fn targets_that_cannot_be_reached_are_refused_before_solving() {
+    let a = "trace = [7692, 8268]";
+    let b = "trace = [867, 7455]";
+    let target = |t: &str| format!("{a}\ntarget = {t}");
+    let cases: [(String, &[&str]); 4] = [
+        (target("[[0.1, 0.2]]"), &["sulcus_a", "1 point"]),
+        (
+            target("[[0.1, nan], [0.2, 0.3]]"),
+            &["sulcus_a", "point 0 is not finite"],
+        ),
+        (
+            target("[[0.1, 0.2], [1.5, 0.3]]"),
+            &["sulcus_a", "point 1", "outside the open unit disk"],
+        ),
+        (
+            target("[[0.1, 0.2], [0.3, 0.2], [0.3, 0.4], [0.2, 0.1]]"),
+            &["sulcus_a", "crosses itself"],
+        ),
+    ];
+    for (edit, expect) in cases {
+        cortex_refuses(&[(a, &edit)], expect);
+    }
+    let across = [
+        (a, target("[[-0.9, 0.0], [0.9, 0.0]]")),
+        (b, format!("{b}\ntarget = [[0.0, -0.9], [0.0, 0.9]]")),
+    ];
+    let edit: Vec<(&str, &str)> = across.iter().map(|(k, v)| (*k, v.as_str())).collect();
+    cortex_refuses(&edit, &["sulcus_a and sulcus_b cross"]);
+}
+
+#[test]
+fn a_curve_that_turns_back_is_refused_by_name_and_surface_vertex() {
+    // 1650 is a neighbour of 7692 on fsaverage5.
+    cortex_refuses(
+        &[("trace = [7692, 8268]", "vertices = [7692, 1650, 7692]")],
+        &["sulcus_a visits vertex 7692 twice"],
+    );
+}
+
+#[test]
+fn config_and_usage_errors_are_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "job = \"refine\"\ninput = \"a.vtp\n").unwrap();
+    assert_one_line(
+        &bhf(&["run", path_str(&bad)]),
+        &["bad.toml", "line 2, column 15", "invalid basic string"],
+    );
+    std::fs::write(
+        &bad,
+        "job = \"refine\"\ninput = \"a\"\noutput = \"b\"\n[options]\nsolver = \"flow\"\n",
+    )
+    .unwrap();
+    assert_one_line(
+        &bhf(&["run", path_str(&bad)]),
+        &["bad.toml", "in `options.solver`", "unknown variant `flow`"],
+    );
+    for args in [
+        &["refine", "--bogus", "3"][..],
+        &["frobnicate"],
+        &["refine", "--input"],
+    ] {
+        let out = bhf(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(stderr.contains("see bhf --help"), "{stderr}");
+    }
+}

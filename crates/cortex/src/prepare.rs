@@ -364,6 +364,7 @@ fn on_surface(e: LandmarkError, patch: &Patch, subdivision: &Subdivision) -> Str
         },
         LandmarkError::Crossing(a, b, v) => LandmarkError::Crossing(a, b, id(v)),
         LandmarkError::OnBoundary(c, v) => LandmarkError::OnBoundary(c, id(v)),
+        LandmarkError::RevisitsVertex(c, v) => LandmarkError::RevisitsVertex(c, id(v)),
         LandmarkError::TriangleOnCurve { curve, a, b, c } => LandmarkError::TriangleOnCurve {
             curve,
             a: id(a),

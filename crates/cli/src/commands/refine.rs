@@ -1,7 +1,7 @@
 //! `bhf refine`: Algorithm 2 on a map file known on a regular grid.
 
-use crate::map_file::{complex_array, map_output, read_domain, read_map, Domain};
 use crate::config::check_grid;
+use crate::map_file::{complex_array, map_output, read_domain, read_map, Domain};
 use crate::{progress, shown, summary};
 use anyhow::{bail, Context, Result};
 use bhf_flow::{CauchyOptions, Method, Solver};

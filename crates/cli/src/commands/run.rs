@@ -2,7 +2,7 @@
 
 use crate::config::{read_job, Job};
 use crate::{experiments, summary};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use bhf_io::OutputSet;
 use clap::Args;
 use std::path::PathBuf;
@@ -41,7 +41,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
             summary::emit(outputs, &s, job.summary.as_deref())
         }
         Job::RefineExperiment(job) => experiments::refine::run(&job),
-        Job::Cortex(job) => cortex(&job, text.as_bytes()),
+        Job::Cortex(job) => {
+            cortex(&job, text.as_bytes()).with_context(|| crate::shown(&args.config))
+        }
         Job::Registration(job) => {
             let mut outputs = OutputSet::new();
             let s = bhf_cortex::register(&job, &mut outputs)?;
