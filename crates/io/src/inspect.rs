@@ -351,7 +351,9 @@ fn legacy_types(lines: &[String], binary: bool) -> Vec<(&'static str, String, St
     for line in lines {
         let w: Vec<&str> = line.split_whitespace().collect();
         let Some(&first) = w.first() else { continue };
-        let mut push = |name: &str, ty: &str| out.push((kind, name.to_string(), ty.to_string()));
+        let mut push = |name: &str, ty: &str| {
+            out.push((kind, crate::legacy_read::decode_name(name), ty.to_string()))
+        };
         match (first, w.len()) {
             ("POINT_DATA", _) => kind = "point",
             ("CELL_DATA", _) => kind = "cell",

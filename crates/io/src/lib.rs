@@ -1,7 +1,8 @@
 //! File formats of bhf-stitch: triangle meshes with point and cell data, in and out of VTK
 //! files for ParaView, and atomic writes for every file the project produces.
 //!
-//! * [`read_mesh`] reads legacy `.vtk` (ASCII or binary; POLYDATA or UNSTRUCTURED_GRID),
+//! * [`read_mesh`] reads legacy `.vtk` (versions up to 5.1, ASCII or binary; POLYDATA or
+//!   UNSTRUCTURED_GRID),
 //!   XML `.vtp` (PolyData) and XML `.vtu` (UnstructuredGrid) into a [`MeshData`], checking
 //!   everything a caller would otherwise trip over (cell kinds, point ids, finite
 //!   coordinates, array lengths). Every failure is an [`IoError`] naming the file.
@@ -17,17 +18,13 @@
 //!   surface (a flat map, say) as GIFTI for nilearn, nibabel and Connectome Workbench.
 //! * [`inspect_file`] tells what any of these files holds: format, encoding, counts, arrays.
 //!
-//! Parsing and encoding are done by vtkio 0.6.3, with its gaps filled here: binary XML data
-//! is decoded by this crate (vtkio cannot read ParaView's default appended, zlib-compressed
-//! output), arrays vtkio drops silently become errors, and vtkio's panics on corrupt input
-//! are caught. It depends on no other bhf crate, so any of them may use it.
-//!
-//! Known limits, all from vtkio's legacy parser: legacy files of version 5.x (ParaView's
-//! default legacy output since 5.9) are refused with advice to use `.vtp` or legacy 4.2; and
-//! in a *binary* legacy file, an array whose first byte of data is 9, 10, 13 or 32 is misread
-//! without notice, because vtkio skips whitespace before binary data (for the `f64` arrays this
-//! crate writes: a first value in [2^-511, 2^-495) or in [2^-879, 2^-799)). ParaView reads
-//! such files correctly; prefer `.vtp` where bit-exact re-reading matters.
+//! XML files are parsed and every file is encoded by vtkio 0.6.3, with its gaps filled here:
+//! binary XML data is decoded by this crate (vtkio cannot read ParaView's default appended,
+//! zlib-compressed output), arrays vtkio drops silently become errors, and vtkio's panics on
+//! corrupt input are caught. Legacy files are parsed by this crate (versions 1.0 to 5.1, what
+//! VTK 9 and ParaView write), since vtkio's legacy parser reads neither version 5 nor VTK 9's
+//! metadata and aborts on corrupt counts. It depends on no other bhf crate, so any of them
+//! may use it.
 
 mod assemble;
 mod atomic;
@@ -62,7 +59,8 @@ use format::Format;
 
 /// Reads the mesh in the file at `path`; the extension picks the format.
 ///
-/// * `.vtk`: legacy VTK up to version 4.2, ASCII or binary, POLYDATA or UNSTRUCTURED_GRID.
+/// * `.vtk`: legacy VTK, versions 1.0 to 5.1 (cells as counts and ids, or as OFFSETS and
+///   CONNECTIVITY), ASCII or binary, POLYDATA or UNSTRUCTURED_GRID; `%20` in names decoded.
 /// * `.vtp`: XML PolyData; `.vtu`: XML UnstructuredGrid. Arrays may be ascii, inline base64,
 ///   or appended (raw or base64), binary data uncompressed or zlib-compressed, with 32- or
 ///   64-bit headers, either byte order. One piece per file.

@@ -68,7 +68,7 @@ fn truncated_files_are_errors() {
         let bytes = std::fs::read(&path).unwrap();
         for cut in [bytes.len() / 2, bytes.len() / 3, bytes.len() - 40, 200] {
             let err = read_error(name, &bytes[..cut]);
-            assert_problem(&err, "truncated or corrupt");
+            assert_problem(&err, "truncated");
         }
     }
 }
@@ -172,7 +172,7 @@ fn array_length_mismatch_in_legacy_field_data() {
         "FIELD FieldData 1\nf 3 5 double\n0 1 2 3 4 5 6 7 8 9 10 11 12 13 14",
     );
     let err = read_error("field.vtk", text.as_bytes());
-    assert_problem(&err, "point array 'f' has 15 values, expected 3 × 4");
+    assert_problem(&err, "array 'f' has 5 tuples, but the section has 4");
 }
 
 #[test]
@@ -223,19 +223,34 @@ fn array_length_mismatch_in_xml_binary() {
 }
 
 #[test]
-fn legacy_version_5_is_refused_with_advice() {
-    let text = "# vtk DataFile Version 5.1\nx\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n0 0 0 1 0 0 0 1 0\n\
-                POLYGONS 2 3\nOFFSETS vtktypeint64\n0 3\nCONNECTIVITY vtktypeint64\n0 1 2\n";
-    let err = read_error("v5.vtk", text.as_bytes());
-    assert_problem(&err, "version 5.1");
-    assert_problem(&err, ".vtp");
+fn legacy_version_5_cells_are_read_from_offsets_and_connectivity() {
+    let text = "# vtk DataFile Version 5.1\nx\nASCII\nDATASET POLYDATA\nPOINTS 4 float\n0 0 0 1 0 0 0 1 0 1 1 0\n\
+                POLYGONS 3 6\nOFFSETS vtktypeint64\n0 3 6\nCONNECTIVITY vtktypeint64\n0 1 2 1 3 2\n";
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("v5.vtk");
+    std::fs::write(&path, text).unwrap();
+    assert_eq!(read_mesh(&path).unwrap().triangles, [[0, 1, 2], [1, 3, 2]]);
+    let bad = text.replace("0 3 6", "1 3 6");
+    assert_problem(
+        &read_error("v5.vtk", bad.as_bytes()),
+        "the first offset is 1",
+    );
+    let past = text.replace("0 3 6", "0 3 7");
+    assert_problem(
+        &read_error("v5.vtk", past.as_bytes()),
+        "past the 6 connectivity",
+    );
 }
 
 #[test]
 fn absurd_counts_are_refused_before_allocating() {
     let text = "# vtk DataFile Version 4.2\nx\nBINARY\nDATASET POLYDATA\nPOINTS 4000000000 double\n\0\0\0\n";
     let err = read_error("huge.vtk", text.as_bytes());
-    assert_problem(&err, "POINTS announces 4000000000 points");
+    assert_problem(&err, "POINTS");
+    assert_problem(
+        &err,
+        "12000000000 values of type double announced, but only 4 bytes are left",
+    );
 }
 
 #[test]

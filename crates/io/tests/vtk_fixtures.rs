@@ -66,7 +66,7 @@ fn check_small(mesh: &MeshData, file: &str) {
     assert_eq!(mesh.cell_data.len(), 2, "{file}: no other cell arrays");
 }
 
-const SMALL: [&str; 11] = [
+const SMALL: [&str; 13] = [
     "vtk_ascii.vtp",
     "vtk_inline_binary.vtp",
     "vtk_inline_binary_uint32.vtp",
@@ -78,6 +78,8 @@ const SMALL: [&str; 11] = [
     "vtk_appended_raw_zlib.vtu",
     "vtk_legacy42_ascii.vtk",
     "vtk_legacy42_binary.vtk",
+    "vtk_legacy51_ascii.vtk",
+    "vtk_legacy51_binary.vtk",
 ];
 
 #[test]
@@ -110,10 +112,37 @@ fn multi_block_raw_appended_zlib() {
     assert!(mesh.cell_data.is_empty() && mesh.lines.is_empty());
 }
 
+/// What VTK 9 writes into legacy files, in versions 4.2 and 5.1, ASCII and binary: names
+/// with spaces (`%20`), `vtktypeint64` arrays, and binary data starting with a space byte.
 #[test]
-fn legacy_version_5_from_vtk_is_refused() {
-    let err = read_mesh(&fixture("vtk_legacy51_ascii.vtk")).unwrap_err();
-    assert!(err.problem.contains("version 5.1"), "{err}");
+fn legacy_files_read_names_64_bit_arrays_and_binary_data_exactly() {
+    for version in [42, 51] {
+        for encoding in ["ascii", "binary"] {
+            let file = format!("vtk_features{version}_{encoding}.vtk");
+            let mesh = read_mesh(&fixture(&file)).unwrap_or_else(|e| panic!("{e}"));
+            let values = |name: &str| {
+                mesh.point_array(name)
+                    .unwrap_or_else(|| panic!("{file}: {name}"))
+                    .values
+                    .clone()
+            };
+            let curvature: Vec<f64> = (0..6).map(|i| 0.5 * i as f64).collect();
+            assert_eq!(values("mean curvature"), curvature, "{file}");
+            let ids: Vec<f64> = (0..6).map(|i| (2f64).powi(40) + i as f64).collect();
+            assert_eq!(values("big id"), ids, "{file}");
+            let tiny = values("tiny");
+            let exact = 2f64.powi(-500);
+            // ASCII keeps 11 significant digits; binary is exact.
+            let tolerance = if encoding == "ascii" {
+                1e-10 * exact
+            } else {
+                0.0
+            };
+            assert!((tiny[0] - exact).abs() <= tolerance, "{file}: {}", tiny[0]);
+            assert_eq!(&tiny[1..], [1.0; 5], "{file}");
+            assert_eq!(mesh.triangles.len(), 4, "{file}");
+        }
+    }
 }
 
 /// What VTK wrote, once read, writes back and reads again unchanged.
