@@ -7,7 +7,7 @@
 //!   everything a caller would otherwise trip over (cell kinds, point ids, finite
 //!   coordinates, array lengths). Every failure is an [`IoError`] naming the file.
 //! * [`write_mesh`] writes a [`MeshData`] as `.vtp` (XML PolyData, inline base64 binary) or
-//!   `.vtk` (legacy big-endian binary), with `f64` values, so a round trip is bit-exact (but see the limits below).
+//!   `.vtk` (legacy big-endian binary), with `f64` values, so a round trip is bit-exact.
 //! * [`write_atomic`] writes any bytes (JSON summaries, PNG images) so that a reader never sees
 //!   a half-written file and a failed write leaves nothing behind; [`write_mesh`] uses it too.
 //! * [`read_surface`] reads a surface in any supported format: VTK, GIFTI (`.surf.gii`,

@@ -51,6 +51,13 @@ pub(crate) fn prepare(bytes: &[u8]) -> Problem<Prepared> {
     let body_end = find(bytes, b"<AppendedData", file_body).unwrap_or(bytes.len());
     let appended = appended_payload(bytes, body_end)?;
     let sections = attribute_sections(&bytes[..body_end]);
+    // A whole piece without points (a cut-off file is reported as truncated further on).
+    let closed_piece = find(bytes, b"</Piece", file_body).is_some();
+    if closed_piece && find(bytes, b"<Points", file_body).is_none() {
+        return Err(
+            "the <Piece> has no <Points> element: a mesh needs its point coordinates".into(),
+        );
+    }
 
     let mut out = Vec::with_capacity(bytes.len() + bytes.len() / 3);
     out.extend_from_slice(&bytes[..file_at]);
@@ -59,6 +66,12 @@ pub(crate) fn prepare(bytes: &[u8]) -> Problem<Prepared> {
     let mut pos = file_body;
     for (at, end, is_array) in rewrites(&bytes[..body_end], file_body) {
         out.extend_from_slice(&bytes[pos..at]);
+        let kind = section_of(&sections, at);
+        if is_array && kind.is_some() && is_string_array(&bytes[at..end]) {
+            // Labels and names per point: not numeric, not part of a mesh (vtkio refuses them).
+            pos = end;
+            continue;
+        }
         if is_array {
             let array = rewrite_array(&bytes[at..end], layout, appended)?;
             out.extend_from_slice(&array.element);
@@ -195,6 +208,10 @@ fn section_of(sections: &[(usize, usize, &'static str)], at: usize) -> Option<&'
         .iter()
         .find(|&&(start, end, _)| start < at && at < end)
         .map(|s| s.2)
+}
+
+fn is_string_array(element: &[u8]) -> bool {
+    start_tag(element, 0).is_some_and(|(attrs, _, _)| lookup(&attrs, "type") == Some("String"))
 }
 
 /// One `<DataArray>` element as rewritten, with what it declares.

@@ -88,12 +88,64 @@ fn garbage_is_an_error() {
 }
 
 #[test]
-fn a_panic_inside_vtkio_becomes_an_error() {
-    // vtkio unwraps the <Points> of a piece.
+fn a_piece_without_points_is_named_as_such() {
+    // vtkio would unwrap the missing <Points> and panic.
     let vtp = r#"<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian">
 <PolyData><Piece NumberOfPoints="0" NumberOfPolys="0"></Piece></PolyData></VTKFile>"#;
     let err = read_error("nopoints.vtp", vtp.as_bytes());
-    assert_problem(&err, "decoding the XML file failed inside vtkio");
+    assert_problem(&err, "the <Piece> has no <Points> element");
+}
+
+#[test]
+fn string_arrays_are_skipped_and_numbers_kept() {
+    let vtp = r#"<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian">
+<PolyData><Piece NumberOfPoints="3" NumberOfPolys="1">
+<PointData><DataArray type="String" Name="label" format="ascii">97 0 98 0 99 0</DataArray>
+<DataArray type="Float64" Name="g" format="ascii">1 2 3</DataArray></PointData>
+<Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">0 0 0 1 0 0 0 1 0</DataArray></Points>
+<Polys><DataArray type="Int32" Name="connectivity" format="ascii">0 1 2</DataArray>
+<DataArray type="Int32" Name="offsets" format="ascii">3</DataArray></Polys>
+</Piece></PolyData></VTKFile>"#;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("labels.vtp");
+    std::fs::write(&path, vtp).unwrap();
+    let mesh = read_mesh(&path).unwrap();
+    assert_eq!(mesh.point_array("g").unwrap().values, [1.0, 2.0, 3.0]);
+    assert!(mesh.point_array("label").is_none());
+}
+
+#[test]
+fn huge_field_counts_are_refused_not_allocated() {
+    let cases = [
+        (
+            "f 4294967295 4 double",
+            "17179869180 values announced, but only",
+        ),
+        (
+            "mu 2147483647 4 double",
+            "8589934588 values announced, but only",
+        ),
+        (
+            "f 3 4294967295 double",
+            "has 4294967295 tuples, but the section has 4",
+        ),
+    ];
+    for (field, expect) in cases {
+        let text = legacy(
+            "POLYGONS 1 4\n3 0 1 2",
+            &format!("FIELD FieldData 1\n{field}\n0 1 2"),
+        );
+        let err = read_error("huge_field.vtk", text.as_bytes());
+        assert_problem(&err, expect);
+    }
+}
+
+#[test]
+fn control_characters_in_a_file_are_escaped_in_the_message() {
+    let text = legacy("POLYGONS 1 4\n3 0 1 2", "").replace("POLYGONS", "POLY\x1b[31mGONS");
+    let err = read_error("escape.vtk", text.as_bytes());
+    assert!(!err.problem.contains('\x1b'), "{:?}", err.problem);
+    assert_problem(&err, "\\x1b");
 }
 
 #[test]
