@@ -14,7 +14,8 @@
 //! "GZipBase64Binary" data is zlib-compressed (RFC 1950, as gifticlib and nibabel write it),
 //! then base64-encoded; gzip-wrapped data (RFC 1952) is accepted too.
 
-use std::io::{Read, Write};
+use std::io::{Read, Seek, Write};
+use std::path::{Path, PathBuf};
 
 use base64::Engine as _;
 use quick_xml::events::{BytesStart, Event};
@@ -173,9 +174,14 @@ impl Gifti {
     }
 }
 
-/// Parses the GIFTI document `bytes` (already gunzipped if the whole file was gzipped).
-pub(crate) fn parse(bytes: &[u8]) -> Problem<Gifti> {
-    Parser::default().run(bytes)
+/// Parses the GIFTI document `bytes` (already gunzipped if the whole file was gzipped);
+/// `dir` is the file's folder, where `ExternalFileBinary` data files are looked for.
+pub(crate) fn parse(bytes: &[u8], dir: &Path) -> Problem<Gifti> {
+    Parser {
+        dir: dir.to_path_buf(),
+        ..Parser::default()
+    }
+    .run(bytes)
 }
 
 /// Where the parser is, for the text it meets.
@@ -192,6 +198,8 @@ struct Parser {
     seen_root: bool,
     /// `NumberOfDataArrays` of the `<GIFTI>` element, if given.
     announced: Option<usize>,
+    /// The GIFTI file's folder: external data files are named relative to it.
+    dir: PathBuf,
 }
 
 #[derive(Debug)]
@@ -214,6 +222,8 @@ struct Header {
     encoding: Encoding,
     encoding_name: String,
     big_endian: bool,
+    /// `ExternalFileName` and `ExternalFileOffset`, for `ExternalFileBinary` data.
+    external: (String, u64),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -221,6 +231,8 @@ enum Encoding {
     Ascii,
     Base64,
     GzipBase64,
+    /// Raw binary data in another file.
+    External,
 }
 
 impl Parser {
@@ -377,9 +389,14 @@ impl Parser {
         if !p.saw_data && h.count > 0 {
             return Err(format!("{what} has no <Data> element"));
         }
-        let values = decode(h, &p.data).map_err(|e| format!("{what}: {e}"))?;
+        let values = decode(h, &p.data, &self.dir).map_err(|e| format!("{what}: {e}"))?;
         let values = if h.column_major {
-            column_to_row_major(&values, &h.dims)
+            let stored = if h.encoding == Encoding::Ascii {
+                ascii_stored_order(&p.data, values)
+            } else {
+                values
+            };
+            column_to_row_major(&stored, &h.dims)
         } else {
             values
         };
@@ -476,24 +493,38 @@ impl Header {
             .try_fold(1usize, |acc, &d| acc.checked_mul(d))
             .ok_or_else(|| format!("{what} has dimensions {dims:?} whose product overflows"))?;
         let encoding_name = required("Encoding")?.to_string();
+        // The NIfTI-style names (GIFTI_ENCODING_B64BIN, ...) are what some writers put; nibabel
+        // takes them too.
         let encoding = match encoding_name.as_str() {
-            "ASCII" => Encoding::Ascii,
-            "Base64Binary" => Encoding::Base64,
-            "GZipBase64Binary" => Encoding::GzipBase64,
-            "ExternalFileBinary" => {
-                return Err(format!(
-                "{what} keeps its data in an external file ('{}', Encoding ExternalFileBinary), \
-                     which is not supported; convert the file to GZipBase64Binary (e.g. with \
-                     nibabel or wb_command -gifti-convert)",
-                lookup(attrs, "ExternalFileName").unwrap_or("")
-            ))
-            }
+            "ASCII" | "GIFTI_ENCODING_ASCII" => Encoding::Ascii,
+            "Base64Binary" | "GIFTI_ENCODING_B64BIN" => Encoding::Base64,
+            "GZipBase64Binary" | "GIFTI_ENCODING_B64GZ" => Encoding::GzipBase64,
+            "ExternalFileBinary" | "GIFTI_ENCODING_EXTBIN" => Encoding::External,
             other => {
                 return Err(format!(
-                    "{what} has Encoding {other}; expected ASCII, Base64Binary or GZipBase64Binary"
+                    "{what} has Encoding {}; expected ASCII, Base64Binary, GZipBase64Binary or ExternalFileBinary",
+                    crate::legacy_read::quoted(other.as_bytes())
                 ))
             }
         };
+        let external_name = lookup(attrs, "ExternalFileName")
+            .unwrap_or("")
+            .trim()
+            .to_string();
+        let offset_text = lookup(attrs, "ExternalFileOffset")
+            .map(str::trim)
+            .filter(|t| !t.is_empty());
+        let external_offset = match offset_text {
+            None => 0,
+            Some(t) => t
+                .parse::<u64>()
+                .map_err(|_| format!("{what} has ExternalFileOffset=\"{t}\", not a byte offset"))?,
+        };
+        if encoding == Encoding::External && external_name.is_empty() {
+            return Err(format!(
+                "{what} is ExternalFileBinary but names no ExternalFileName"
+            ));
+        }
         let big_endian = match lookup(attrs, "Endian").map(str::trim) {
             None | Some("LittleEndian") => false,
             Some("BigEndian") => true,
@@ -513,6 +544,7 @@ impl Header {
             encoding,
             encoding_name,
             big_endian,
+            external: (external_name, external_offset),
         })
     }
 
@@ -528,10 +560,15 @@ impl Header {
     }
 }
 
-/// The values of one array's `<Data>` text, in stored order.
-fn decode(h: &Header, text: &str) -> Problem<Vec<f64>> {
+/// The values of one array's `<Data>` text (or external file, found in `dir`), in stored
+/// order.
+fn decode(h: &Header, text: &str, dir: &Path) -> Problem<Vec<f64>> {
     match h.encoding {
         Encoding::Ascii => decode_ascii(h, text),
+        Encoding::External => {
+            let bytes = read_external(h, dir)?;
+            Ok(from_bytes(&bytes, h.data_type, h.big_endian))
+        }
         Encoding::Base64 | Encoding::GzipBase64 => {
             let packed: Vec<u8> = text.bytes().filter(|b| !b.is_ascii_whitespace()).collect();
             let raw = base64::engine::general_purpose::STANDARD
@@ -555,6 +592,33 @@ fn decode(h: &Header, text: &str) -> Problem<Vec<f64>> {
             Ok(from_bytes(&bytes, h.data_type, h.big_endian))
         }
     }
+}
+
+/// The `count × size` bytes at the array's offset in its external file (raw, uncompressed,
+/// as nibabel and Workbench write them), checked against the file's length first.
+fn read_external(h: &Header, dir: &Path) -> Problem<Vec<u8>> {
+    let (name, offset) = &h.external;
+    let path = dir.join(name);
+    let shown = path.display();
+    let mut file = std::fs::File::open(&path)
+        .map_err(|e| format!("cannot open its external data file {shown}: {e}"))?;
+    let length = file
+        .metadata()
+        .map_err(|e| format!("cannot read its external data file {shown}: {e}"))?
+        .len();
+    let expected = h.count.saturating_mul(h.data_type.size());
+    if offset.saturating_add(expected as u64) > length {
+        return Err(format!(
+            "its external data file {shown} has {length} bytes, too few for {} of {} at offset {offset}",
+            h.dims_text(),
+            h.data_type.name()
+        ));
+    }
+    let mut bytes = vec![0; expected];
+    file.seek(std::io::SeekFrom::Start(*offset))
+        .and_then(|_| file.read_exact(&mut bytes))
+        .map_err(|e| format!("cannot read its external data file {shown}: {e}"))?;
+    Ok(bytes)
 }
 
 /// Decompresses zlib (or gzip) data, reading at most one byte past `expected` so that a
@@ -628,6 +692,26 @@ fn from_bytes(bytes: &[u8], ty: DataType, big: bool) -> Vec<f64> {
         DataType::Float32 => read!(f32),
         DataType::Float64 => read!(f64),
     }
+}
+
+/// Column-major ASCII values in the order nibabel reads them: the text's rows as a matrix
+/// (L lines of P values), taken column by column; one value a line is the plain stored order,
+/// and L × P text rows matching Dim0 × Dim1 are the tuples themselves (nibabel writes its rows
+/// so, whatever `ArrayIndexingOrder` says). Uneven lines are taken as the plain stored order.
+fn ascii_stored_order(text: &str, values: Vec<f64>) -> Vec<f64> {
+    let lines: Vec<usize> = text
+        .lines()
+        .map(|l| l.split_ascii_whitespace().count())
+        .filter(|&n| n > 0)
+        .collect();
+    let (l, p) = (lines.len(), lines.first().copied().unwrap_or(0));
+    if p <= 1 || lines.iter().any(|&n| n != p) || l * p != values.len() {
+        return values;
+    }
+    (0..p)
+        .flat_map(|j| (0..l).map(move |i| i * p + j))
+        .map(|k| values[k])
+        .collect()
 }
 
 /// Reorders values stored column-major (first index fastest) into row-major order.

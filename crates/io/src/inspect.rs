@@ -62,7 +62,7 @@ pub fn inspect_file(path: &Path) -> Result<FileInfo, IoError> {
     let mut info = match kind(path, content).map_err(fail)? {
         Kind::Vtk(Format::Legacy) => legacy_info(content),
         Kind::Vtk(format) => xml_info(content, format),
-        Kind::Gifti => gifti_info(content),
+        Kind::Gifti => gifti_info(content, crate::surface::folder(path)),
         Kind::FsSurface => freesurfer::surface(content).map(|m| FileInfo {
             format: "FreeSurfer surface".into(),
             encoding: BIG_ENDIAN.into(),
@@ -142,8 +142,8 @@ fn join_distinct<'a>(items: impl IntoIterator<Item = &'a str>) -> String {
     seen.join(", ")
 }
 
-fn gifti_info(content: &[u8]) -> Problem<FileInfo> {
-    let g = gifti::parse(content)?;
+fn gifti_info(content: &[u8], dir: &Path) -> Problem<FileInfo> {
+    let g = gifti::parse(content, dir)?;
     let pointset = g.single(POINTSET)?;
     let triangle = g.single(TRIANGLE)?;
     if pointset.is_some() {

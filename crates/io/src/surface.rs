@@ -166,7 +166,7 @@ pub fn read_surface(path: &Path) -> Result<MeshData, IoError> {
     let content = &bytes.content;
     match kind(path, content).map_err(fail)? {
         Kind::Vtk(format) => vtk_mesh(content, format),
-        Kind::Gifti => gifti::parse(content).and_then(|g| gifti::surface(&g)),
+        Kind::Gifti => gifti::parse(content, folder(path)).and_then(|g| gifti::surface(&g)),
         Kind::FsSurface => freesurfer::surface(content),
         Kind::FsQuadSurface => Err(quad_error()),
         Kind::FsCurv => Err(not_a_surface("FreeSurfer curv file")),
@@ -200,7 +200,7 @@ pub fn read_vertex_data(path: &Path) -> Result<Vec<DataArray>, IoError> {
     let bytes = read_bytes(path).map_err(fail)?;
     let content = &bytes.content;
     match kind(path, content).map_err(fail)? {
-        Kind::Gifti => gifti::parse(content).and_then(|g| gifti::vertex_data(&g)),
+        Kind::Gifti => gifti::parse(content, folder(path)).and_then(|g| gifti::vertex_data(&g)),
         Kind::FsCurv => freesurfer::curv(content, &file_name(path)).map(|(a, _)| vec![a]),
         Kind::FsAnnot if bytes.gzipped => {
             Err("gzip-compressed annot files are not supported; gunzip it first".into())
@@ -293,4 +293,12 @@ fn write_gifti_bytes(path: &Path, xml: Vec<u8>) -> Result<(), IoError> {
         xml
     };
     write_atomic(path, &bytes)
+}
+
+/// The folder of `path`, where files it names (GIFTI external data) are looked for.
+pub(crate) fn folder(path: &Path) -> &Path {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    }
 }

@@ -154,7 +154,7 @@ fn column_major_matrix_becomes_row_major_tuples() {
         .encoded(enc, true, true);
         // The stored order really is column-major: 0 1 2 3 10 11 ...
         if enc == Enc::Ascii {
-            assert!(array.data_text().starts_with("0 1 2\n3 10 11"));
+            assert!(array.data_text().starts_with("0\n1\n2\n3\n10\n11"));
         }
         let path = write(
             dir.path(),
@@ -293,4 +293,73 @@ fn gzip_wrapped_array_data_is_accepted() {
         document(&[array.xml_with_data(&data)], "").as_bytes(),
     );
     assert_eq!(read_vertex_data(&path).unwrap()[0].values, values);
+}
+
+/// Data in an external raw file at an offset (as nibabel and Workbench write it), and the
+/// NIfTI-style encoding names, read like inline data.
+#[test]
+fn external_files_and_nifti_style_encoding_names_read_the_same_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let values: Vec<f64> = (0..6).map(|k| 0.5 * k as f64 - 1.0).collect();
+    let array = Array::new(
+        "NIFTI_INTENT_SHAPE",
+        "NIFTI_TYPE_FLOAT32",
+        &[3, 2],
+        values.clone(),
+    );
+    let mut raw = vec![7u8; 13];
+    raw.extend(array.bytes());
+    std::fs::write(dir.path().join("data.bin"), &raw).unwrap();
+    let external = array
+        .xml()
+        .replace(
+            "Encoding=\"Base64Binary\"",
+            "Encoding=\"ExternalFileBinary\"",
+        )
+        .replace("ExternalFileName=\"\"", "ExternalFileName=\"data.bin\"")
+        .replace("ExternalFileOffset=\"\"", "ExternalFileOffset=\"13\"");
+    let b64bin = array.xml().replace(
+        "Encoding=\"Base64Binary\"",
+        "Encoding=\"GIFTI_ENCODING_B64BIN\"",
+    );
+    for (name, xml) in [("ext.func.gii", &external), ("b64bin.func.gii", &b64bin)] {
+        let path = write(
+            dir.path(),
+            name,
+            document(std::slice::from_ref(xml), "").as_bytes(),
+        );
+        let read = read_vertex_data(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            (read[0].components, &read[0].values),
+            (2, &values),
+            "{name}"
+        );
+    }
+    std::fs::write(dir.path().join("data.bin"), &raw[..20]).unwrap();
+    let path = write(
+        dir.path(),
+        "short.func.gii",
+        document(&[external], "").as_bytes(),
+    );
+    let err = read_vertex_data(&path).unwrap_err().to_string();
+    assert!(err.contains("data.bin has 20 bytes, too few"), "{err}");
+}
+
+/// nibabel writes ASCII ColumnMajorOrder arrays one row per tuple and reads them so: the same
+/// triangles here.
+#[test]
+fn nibabel_column_major_ascii_reads_as_nibabel_reads_it() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/nibabel_colmajor_ascii.surf.gii");
+    let mesh = read_surface(&path).unwrap();
+    assert_eq!(
+        mesh.points,
+        [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.5]
+        ]
+    );
+    assert_eq!(mesh.triangles, [[0, 1, 2], [1, 3, 2]]);
 }

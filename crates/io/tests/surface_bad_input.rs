@@ -511,12 +511,12 @@ fn gifti_header_errors() {
         (
             "Encoding=\"Base64Binary\"",
             "Encoding=\"ExternalFileBinary\"",
-            "external file",
+            "names no ExternalFileName",
         ),
         (
             "Encoding=\"Base64Binary\"",
             "Encoding=\"Base85\"",
-            "Encoding Base85; expected ASCII, Base64Binary or GZipBase64Binary",
+            "Encoding \"Base85\"; expected ASCII, Base64Binary, GZipBase64Binary or ExternalFileBinary",
         ),
         (
             "Endian=\"LittleEndian\"",

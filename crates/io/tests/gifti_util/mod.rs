@@ -118,8 +118,10 @@ impl Array {
         match self.encoding {
             Enc::Ascii => {
                 let words: Vec<String> = self.stored().iter().map(|v| format!("{v}")).collect();
-                // Rows on lines, as gifticlib writes ASCII.
-                let per_line = self.dims.get(1).copied().unwrap_or(1).max(1);
+                // Rows on lines; column-major values one a line, the layout nibabel reads as
+                // the stored order (rows of a column-major array on lines are read as rows).
+                let rows = self.dims.get(1).copied().unwrap_or(1).max(1);
+                let per_line = if self.column_major { 1 } else { rows };
                 words
                     .chunks(per_line)
                     .map(|c| c.join(" "))
