@@ -26,7 +26,7 @@ impl Job {
     /// The job a config's text describes. The `job` key is taken first and the rest is read
     /// as that kind's table, so that an error names the key it is about (``in
     /// `options.solver` ``): a serde internally tagged enum buffers the table and loses it.
-    fn parse(text: &str) -> Result<Self, String> {
+    pub fn parse(text: &str) -> Result<Self, String> {
         let mut table: toml::Table = toml::from_str(text).map_err(|e| toml_error(&e))?;
         let kind = match table.remove("job") {
             Some(toml::Value::String(kind)) => kind,

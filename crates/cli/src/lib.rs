@@ -5,7 +5,7 @@
 //! it. It holds no numerics of its own: only file conventions, validation and reporting.
 
 mod commands;
-mod config;
+pub mod config;
 mod experiments;
 mod map_file;
 mod progress;

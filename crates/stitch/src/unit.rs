@@ -67,6 +67,40 @@ impl Unit {
         }
     }
 
+    /// Checks what a unit read from a file must hold before a solve indexes it: one position and
+    /// one start value per vertex, all finite; face and curve ids in range; one target per
+    /// curve vertex, finite.
+    pub fn check(&self) -> Result<(), UnitError> {
+        let bad = |what: String| Err(UnitError::Inconsistent(self.id, what));
+        let n = self.vertices.len();
+        if self.positions.len() != n || self.start.len() != n {
+            return bad(format!(
+                "{n} vertices, {} positions and {} start values",
+                self.positions.len(),
+                self.start.len()
+            ));
+        }
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !self.positions.iter().all(|p| finite(p)) || !self.start.iter().all(|p| finite(p)) {
+            return bad("a position or start value is not finite".into());
+        }
+        if let Some(f) = self.faces.iter().position(|f| f.iter().any(|&v| v >= n)) {
+            return bad(format!("face {f} refers to a vertex beyond its {n}"));
+        }
+        for c in &self.curves {
+            if c.vertices.len() != c.targets.len() || c.vertices.iter().any(|&v| v >= n) {
+                return bad(format!(
+                    "curve {}: its vertices and targets do not match",
+                    c.name
+                ));
+            }
+            if !c.targets.iter().all(|t| finite(t)) {
+                return bad(format!("curve {}: a target is not finite", c.name));
+            }
+        }
+        Ok(())
+    }
+
     /// Every `(region vertex, target)` of the unit's curves.
     pub fn landmarks(&self) -> impl Iterator<Item = (usize, C64)> + '_ {
         self.curves.iter().flat_map(|c| {
@@ -99,6 +133,8 @@ pub struct LocalSolution {
 pub enum UnitError {
     #[error("subproblem {0}: its region is not a valid mesh: {1}")]
     Region(usize, MeshError),
+    #[error("subproblem {0}: the unit is inconsistent: {1}")]
+    Inconsistent(usize, String),
     #[error("subproblem {unit}{}: {cause}", curve_note(.curve))]
     Matching {
         unit: usize,
@@ -118,6 +154,7 @@ fn curve_note(curve: &Option<(String, usize, usize)>) -> String {
 /// Solves one unit: the landmark matching on its region.
 pub fn solve_unit(unit: &Unit) -> Result<LocalSolution, UnitError> {
     let clock = Instant::now();
+    unit.check()?;
     let mesh = TriMesh::new(unit.positions.clone(), unit.faces.clone())
         .map_err(|e| UnitError::Region(unit.id, e))?;
     let start: Vec<C64> = unit.start.iter().map(|&[x, y]| C64::new(x, y)).collect();
