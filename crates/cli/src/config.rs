@@ -76,7 +76,7 @@ impl Job {
             Self::RefineExperiment(job) => {
                 check_iterations(job.options.max_iterations)?;
                 check_panel(job.panel_pixels)?;
-                let fine = job.coarse.checked_mul(job.factor).unwrap_or(usize::MAX);
+                let fine = job.coarse.saturating_mul(job.factor);
                 if job.coarse < 4 || job.factor < 1 || fine > 1024 {
                     return Err(format!(
                         "coarse must be at least 4, factor at least 1 and coarse × factor at most 1024, got coarse = {} and factor = {}",
