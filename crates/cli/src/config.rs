@@ -20,6 +20,7 @@ pub enum Job {
     RefineExperiment(RefineExperimentJob),
     Cortex(Box<CortexJob>),
     Registration(bhf_cortex::RegistrationJob),
+    Sequence(Box<bhf_sequence::SequenceJob>),
 }
 
 impl Job {
@@ -40,8 +41,9 @@ impl Job {
             "refine_experiment" => table.try_into().map(Self::RefineExperiment),
             "cortex" => table.try_into().map(|job| Self::Cortex(Box::new(job))),
             "registration" => table.try_into().map(Self::Registration),
+            "sequence" => table.try_into().map(|job| Self::Sequence(Box::new(job))),
             other => return Err(format!(
-                "unknown job `{other}`, expected one of `inpaint`, `inpaint_experiment`, `refine`, `refine_experiment`, `cortex`, `registration`"
+                "unknown job `{other}`, expected one of `inpaint`, `inpaint_experiment`, `refine`, `refine_experiment`, `cortex`, `registration`, `sequence`"
             )),
         };
         job.map_err(|e| e.to_string())

@@ -24,19 +24,35 @@ pub fn interpolate_coordinates(
     unknown: &[bool],
     method: CoordinateInterpolation,
 ) -> Vec<C64> {
-    let side = n + 1;
-    assert_eq!(f0.len(), side * side, "a grid map has (n+1)² values");
-    let at = |i: usize, j: usize| j * side + i;
-    (0..side * side)
+    interpolate_grid_coordinates(n + 1, n + 1, f0, unknown, method)
+}
+
+/// [`interpolate_coordinates`] on a rectangular grid of `columns × rows` vertices (index
+/// `j columns + i`), evenly spaced along each axis: an image's pixel grid, say.
+pub fn interpolate_grid_coordinates(
+    columns: usize,
+    rows: usize,
+    f0: &[C64],
+    unknown: &[bool],
+    method: CoordinateInterpolation,
+) -> Vec<C64> {
+    assert_eq!(
+        f0.len(),
+        columns * rows,
+        "a grid map has columns × rows values"
+    );
+    assert_eq!(unknown.len(), columns * rows, "one flag per grid vertex");
+    let at = |i: usize, j: usize| j * columns + i;
+    (0..columns * rows)
         .map(|v| {
             if !unknown[v] {
                 return f0[v];
             }
-            let (i, j) = (v % side, v / side);
-            let row: Vec<(f64, C64, bool)> = (0..side)
+            let (i, j) = (v % columns, v / columns);
+            let row: Vec<(f64, C64, bool)> = (0..columns)
                 .map(|k| (k as f64, f0[at(k, j)], unknown[at(k, j)]))
                 .collect();
-            let column: Vec<(f64, C64, bool)> = (0..side)
+            let column: Vec<(f64, C64, bool)> = (0..rows)
                 .map(|k| (k as f64, f0[at(i, k)], unknown[at(i, k)]))
                 .collect();
             let estimates: Vec<C64> = [along(&row, i, method), along(&column, j, method)]
@@ -133,6 +149,30 @@ mod tests {
                 cub[v],
                 cubic[v]
             );
+        }
+    }
+
+    #[test]
+    fn a_rectangular_grid_interpolates_along_its_own_rows_and_columns() {
+        let (columns, rows) = (11, 6);
+        let xy = |v: usize| ((v % columns) as f64, (v / columns) as f64);
+        let affine: Vec<C64> = (0..columns * rows)
+            .map(|v| {
+                let (x, y) = xy(v);
+                C64::new(0.5 * x - y, 3.0 * y + 1.0)
+            })
+            .collect();
+        let unknown: Vec<bool> = (0..columns * rows)
+            .map(|v| (2..5).contains(&(v / columns)) && (3..9).contains(&(v % columns)))
+            .collect();
+        for method in [
+            CoordinateInterpolation::Linear,
+            CoordinateInterpolation::Cubic,
+        ] {
+            let out = interpolate_grid_coordinates(columns, rows, &affine, &unknown, method);
+            for v in 0..columns * rows {
+                assert!((out[v] - affine[v]).norm() < 1e-12, "{method:?} {v}");
+            }
         }
     }
 }

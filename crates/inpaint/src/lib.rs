@@ -16,7 +16,9 @@ mod inpaint;
 mod mu_fill;
 mod restore;
 
-pub use baselines::{interpolate_coordinates, CoordinateInterpolation};
+pub use baselines::{
+    interpolate_coordinates, interpolate_grid_coordinates, CoordinateInterpolation,
+};
 pub use error::InpaintError;
 pub use inpaint::{
     inpaint, inpaint_from, linear_beltrami_inpainting, Initialization, InpaintOptions,

@@ -41,6 +41,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
             &bhf_cortex::register(&job)?,
             Some(&job.output_dir.join("summary.json")),
         ),
+        Job::Sequence(job) => summary::emit(
+            &bhf_sequence::run(&job)?,
+            Some(&job.output_dir.join("summary.json")),
+        ),
     }
 }
 
