@@ -612,11 +612,11 @@ mod tests {
         assert_eq!(file.points[0], [-0.5, 11.5, 0.0]);
         let mu = file.cell_array("mu").unwrap();
         let d = differentials(&grid.mesh, &map);
-        for t in 0..grid.mesh.num_faces() {
-            let (m, expect) = (mu.tuple(t), d[t].mu());
+        let jacobian = &file.cell_array("jacobian").unwrap().values;
+        for (t, (dt, &j)) in d.iter().zip(jacobian).enumerate() {
+            let (m, expect) = (mu.tuple(t), dt.mu());
             assert!((m[0] - expect.re).abs() < 1e-12 && (m[1] - expect.im).abs() < 1e-12);
-            let j = file.cell_array("jacobian").unwrap().values[t];
-            assert!((j - d[t].jacobian()).abs() < 1e-9 * j.abs());
+            assert!((j - dt.jacobian()).abs() < 1e-9 * j.abs());
         }
     }
 }
