@@ -2,8 +2,12 @@
 //! the fill's error; below, every method's error on one colour scale (or, without a true
 //! frame 2, every method's fill).
 
+use crate::grid::ImageGrid;
 use crate::inputs::Inputs;
-use bhf_render::{colorbar, hstack, mix, titled, vstack, Colormap, Image, BLACK, WHITE};
+use bhf_mesh::C64;
+use bhf_render::{
+    colorbar, draw_checker_map, hstack, mix, titled, vstack, Colormap, Image, View2, BLACK, WHITE,
+};
 
 /// One fill of the occluded pixels and how far it is from the true frame 2.
 pub struct Fill {
@@ -19,14 +23,29 @@ const MIN_PANEL: usize = 320;
 const GAP: usize = 12;
 const ERROR_MAP: Colormap = Colormap::Viridis;
 
-/// The figure; `fills[0]` is the BHF fill.
-pub fn figure(inputs: &Inputs, fills: &[Fill]) -> Image {
+/// The completed map: a checkerboard on frame 2's domain carried into frame 1, the
+/// inpainted faces tinted.
+pub struct MapPanel<'a> {
+    pub grid: &'a ImageGrid,
+    pub map: &'a [C64],
+    pub unknown: &'a [bool],
+}
+
+/// The figure; `fills[0]` is the BHF fill, `map` its map.
+pub fn figure(inputs: &Inputs, fills: &[Fill], map: &MapPanel) -> Image {
     let k = MIN_PANEL.div_ceil(inputs.frame1.width).max(1);
     let panel = |img: &Image, title: &str| titled(&upscaled(img, k), title, BLACK, WHITE, 2);
     let bhf = &fills[0];
     let mut top = vec![
         panel(&inputs.frame1, "frame 1\n"),
         panel(&inputs.frame2, "frame 2\noccluded"),
+        titled(
+            &map_image(map, k),
+            "completed map: frame 2's\ngrid in frame 1, occlusion blue",
+            BLACK,
+            WHITE,
+            2,
+        ),
         panel(&bhf.image, &format!("filled by\n{}", bhf.label)),
     ];
     let Some(truth) = &inputs.truth else {
@@ -108,6 +127,37 @@ fn error_image(truth: &Image, errors: &[Option<f64>], range: [f64; 2]) -> Image 
         };
     }
     out
+}
+
+fn map_image(m: &MapPanel, k: usize) -> Image {
+    let (w, h) = (m.grid.width * k, m.grid.height * k);
+    let xy = |z: &C64| [z.re, z.im];
+    let source: Vec<[f64; 2]> = m.grid.mesh.source_points().iter().map(xy).collect();
+    let image: Vec<[f64; 2]> = m.map.iter().map(xy).collect();
+    let corners = [
+        [-0.5, -0.5],
+        [m.grid.width as f64 - 0.5, m.grid.height as f64 - 0.5],
+    ]
+    .map(|p| xy(&m.grid.to_plane(p)));
+    let tint: Vec<Option<[u8; 3]>> = m
+        .grid
+        .mesh
+        .faces()
+        .iter()
+        .map(|face| face.iter().any(|&v| m.unknown[v]).then_some([40, 120, 255]))
+        .collect();
+    let mut img = Image::new(w, h, WHITE);
+    let view = View2::fit(&corners, w, h, 0.0);
+    draw_checker_map(
+        &mut img,
+        &view,
+        m.grid.mesh.faces(),
+        &source,
+        &image,
+        8.0,
+        &tint,
+    );
+    img
 }
 
 /// Each pixel as a `k × k` block.

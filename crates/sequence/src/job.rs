@@ -1,8 +1,8 @@
 //! The `sequence` job: read and check the inputs, triangulate frame 2's domain, register the
 //! visible part, inpaint the map over the occlusion, fill, compare, write.
 
-use crate::example::{gingerbread, ExampleOptions, EXAMPLE_FILES};
-use crate::figure::{figure, Fill};
+use crate::example::{gingerbread, ExampleOptions, Twist, EXAMPLE_FILES};
+use crate::figure::{figure, Fill, MapPanel};
 use crate::fill::{fill_naive, fill_through, pixel_errors, rms};
 use crate::grid::ImageGrid;
 use crate::inputs::{load, Inputs, Source, Sources};
@@ -57,6 +57,9 @@ pub struct Row {
     /// grey levels (0–255); without a true frame 2, absent.
     pub rms_error: Option<f64>,
     pub max_error: Option<f64>,
+    /// For the worked example, whose motion is known: the RMS distance in pixels between the
+    /// map and the known motion over the inpainted vertices.
+    pub map_rms_error_pixels: Option<f64>,
     /// Faces of the map with `J ≤ 0` (the naive fill has no map: 0).
     pub flipped_faces: usize,
     pub max_abs_mu: f64,
@@ -144,12 +147,24 @@ pub fn run(job: &SequenceJob) -> Result<Summary> {
         (bhf.map.clone(), bhf_seconds),
     )?;
     let fills = fills(&grid, &inputs, &maps);
+    let known_motion = job.example.map(|e| known_motion(&grid, &Twist::of(&e)));
     let rows: Vec<Row> = fills
         .iter()
         .zip(&maps)
-        .map(|(fill, m)| row(&grid, m, fill, f0, &unknown))
+        .map(|(fill, m)| {
+            let mut r = row(&grid, m, fill, f0, &unknown);
+            r.map_rms_error_pixels = known_motion
+                .as_ref()
+                .map(|truth| map_rms_error_pixels(&grid, m, truth, &unknown));
+            r
+        })
         .collect();
-    let image = figure(&inputs, &fills);
+    let map_panel = MapPanel {
+        grid: &grid,
+        map: &bhf.map,
+        unknown: &unknown,
+    };
+    let image = figure(&inputs, &fills, &map_panel);
     let summary = Summary {
         job: "sequence (paper §5.2)",
         width: grid.width,
@@ -362,11 +377,30 @@ fn row(grid: &ImageGrid, m: &Completed, fill: &Fill, f0: &[C64], unknown: &[bool
         method: m.method,
         rms_error: errors.map(rms),
         max_error: errors.map(|e| e.iter().flatten().copied().fold(0.0, f64::max)),
+        map_rms_error_pixels: None,
         flipped_faces: fill.flipped_faces,
         max_abs_mu: map_quality(&grid.mesh, map).max_abs_mu,
         visible_max_deviation_pixels: max_deviation(map, f0, unknown) * plane_unit(grid),
         seconds: m.seconds,
     }
+}
+
+/// The example's known map at every vertex, in the plane.
+fn known_motion(grid: &ImageGrid, twist: &Twist) -> Vec<C64> {
+    (0..grid.mesh.num_vertices())
+        .map(|v| grid.to_plane(twist.frame2_to_frame1(grid.vertex_pixel(v))))
+        .collect()
+}
+
+fn map_rms_error_pixels(grid: &ImageGrid, m: &Completed, truth: &[C64], unknown: &[bool]) -> f64 {
+    let identity = grid.mesh.source_points();
+    let map = m.map.as_deref().unwrap_or(&identity);
+    let (sum, n) = (0..map.len())
+        .filter(|&v| unknown[v])
+        .fold((0.0, 0usize), |(s, n), v| {
+            (s + (map[v] - truth[v]).norm_sqr(), n + 1)
+        });
+    (sum / n.max(1) as f64).sqrt() * plane_unit(grid)
 }
 
 /// Pixels per unit of the plane.
@@ -499,7 +533,6 @@ fn write_all(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::example::Twist;
 
     fn example_job(dir: &Path) -> SequenceJob {
         SequenceJob {
@@ -511,7 +544,11 @@ mod tests {
             truth: None,
             example: Some(ExampleOptions::default()),
             cell_pixels: 4.0,
-            options: InpaintOptions::default(),
+            // As configs/sequence_gingerbread.toml has it.
+            options: InpaintOptions {
+                mu_fill: bhf_inpaint::MuFill::Harmonic,
+                ..InpaintOptions::default()
+            },
         }
     }
 
@@ -567,6 +604,11 @@ mod tests {
             r.rms_error.unwrap()
         };
         assert!(rms("bhf") < rms("naive"), "{summary:?}");
+        let map_error = |m: &str| {
+            let r = summary.rows.iter().find(|r| r.method == m).unwrap();
+            r.map_rms_error_pixels.unwrap()
+        };
+        assert!(map_error("bhf") < 0.6 * map_error("naive"), "{summary:?}");
         assert_eq!(summary.rows[0].flipped_faces, 0);
         assert_eq!(summary.inpainting.visible_max_deviation, 0.0);
         assert_eq!(summary.rows.len(), 5);
