@@ -1,4 +1,4 @@
-//! Inpainting an image sequence of a deforming shape (paper §5.2; `docs/method.md` §8): frame
+//! Inpainting an image sequence of a deforming shape (paper §5.2; `docs/method.md` §4.1): frame
 //! 2 of a sequence is distorted and partly hidden by a foreground object; the visible part is
 //! registered to frame 1 from marked correspondences, the registration is BHF-inpainted over
 //! the occlusion, and frame 2's hidden pixels are filled from frame 1 through the completed map.
