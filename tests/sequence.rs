@@ -284,3 +284,23 @@ fn config_mistakes_are_refused_by_key() {
     let o = bhf(&["run", path_str(&missing)]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("nowhere/f1.png: cannot read it"));
 }
+
+#[test]
+fn outputs_do_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let files = ["map.vtp", "filled.png", "comparison.png"];
+    let mut runs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.path().join(format!("t{threads}"));
+        let cfg = example_config(dir.path(), &out);
+        let o = bhf(&["--threads", threads, "run", path_str(&cfg)]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        runs.push(files.map(|f| std::fs::read(out.join(f)).unwrap()));
+    }
+    for (k, name) in files.iter().enumerate() {
+        assert!(
+            runs[0][k] == runs[1][k],
+            "{name} differs between 1 and 2 threads"
+        );
+    }
+}

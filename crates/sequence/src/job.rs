@@ -134,6 +134,8 @@ pub fn run(job: &SequenceJob) -> Result<Summary> {
         )
     })?;
     let bhf_seconds = timer.elapsed().as_secs_f64();
+    let flipped = map_quality(&grid.mesh, &bhf.map).flipped_faces;
+    ensure!(flipped == 0, "the inpainted map folds {flipped} faces");
     let visible_max_deviation = max_deviation(&bhf.map, f0, &unknown);
     ensure!(
         visible_max_deviation <= 1e-9,
@@ -592,6 +594,25 @@ mod tests {
             distance_to_twist(&grid, &identity, &unknown),
         );
         assert!(moved < 0.6 * still, "{moved} px vs {still} px");
+    }
+
+    #[test]
+    fn given_the_exact_twist_outside_the_bar_the_inpainted_map_follows_it_inside() {
+        let options = ExampleOptions::default();
+        let dir = tempfile::tempdir().unwrap();
+        let inputs = load(&gingerbread(&options, dir.path())).unwrap();
+        let grid = ImageGrid::new(192, 192, 4.0);
+        let unknown = inpainted_vertices(&grid, &inputs.occluded);
+        let truth = known_motion(&grid, &Twist::of(&options));
+        let job = example_job(dir.path());
+        let bhf = inpaint(&grid.mesh, &truth, &unknown, &job.options, |_| {}).unwrap();
+        assert_eq!(map_quality(&grid.mesh, &bhf.map).flipped_faces, 0);
+        let identity = grid.mesh.source_points();
+        let (moved, still) = (
+            distance_to_twist(&grid, &bhf.map, &unknown),
+            distance_to_twist(&grid, &identity, &unknown),
+        );
+        assert!(moved < 0.5 * still, "{moved} px vs {still} px");
     }
 
     #[test]
