@@ -92,6 +92,7 @@ pub struct InpaintingSummary {
     pub max_abs_mu: f64,
     /// `max |f − f0|` over the visible vertices, in the plane's units (checked ≤ 1e-9).
     pub visible_max_deviation: f64,
+    pub seconds: f64,
 }
 
 /// The job's JSON summary.
@@ -122,51 +123,36 @@ pub fn run(job: &SequenceJob) -> Result<Summary> {
     check_options(job, &inputs)?;
     let grid = ImageGrid::new(inputs.frame1.width, inputs.frame1.height, job.cell_pixels);
     let unknown = inpainted_vertices(&grid, &inputs.occluded);
-    let timer = Instant::now();
-    let registration = register(&grid, &inputs.correspondences, &inputs.correspondences_name)?;
-    let registration_seconds = timer.elapsed().as_secs_f64();
-    let f0 = &registration.map;
-    let timer = Instant::now();
-    let bhf = inpaint(&grid.mesh, f0, &unknown, &job.options, |_| {}).with_context(|| {
-        format!(
-            "{}: cannot inpaint the registration over the occlusion",
-            sources.mask.name
-        )
-    })?;
-    let bhf_seconds = timer.elapsed().as_secs_f64();
-    let flipped = map_quality(&grid.mesh, &bhf.map).flipped_faces;
-    ensure!(flipped == 0, "the inpainted map folds {flipped} faces");
-    let visible_max_deviation = max_deviation(&bhf.map, f0, &unknown);
-    ensure!(
-        visible_max_deviation <= 1e-9,
-        "the inpainted map moved the visible part by {visible_max_deviation:e}"
-    );
-    let maps = compared_maps(
-        &grid,
-        f0,
-        &unknown,
-        &job.options,
-        (bhf.map.clone(), bhf_seconds),
-    )?;
+    let (registration, bhf) = complete(job, &grid, &inputs, &unknown, &sources.mask.name)?;
+    let f0 = &registration.value.map;
+    let maps = compared_maps(&grid, f0, &unknown, &job.options, &bhf)?;
     let fills = fills(&grid, &inputs, &maps);
     let known_motion = job.example.map(|e| known_motion(&grid, &Twist::of(&e)));
     let rows: Vec<Row> = fills
         .iter()
         .zip(&maps)
-        .map(|(fill, m)| {
-            let mut r = row(&grid, m, fill, f0, &unknown);
-            r.map_rms_error_pixels = known_motion
+        .map(|(fill, m)| Row {
+            map_rms_error_pixels: known_motion
                 .as_ref()
-                .map(|truth| map_rms_error_pixels(&grid, m, truth, &unknown));
-            r
+                .map(|truth| map_rms_error_pixels(&grid, m, truth, &unknown)),
+            ..row(&grid, m, fill, f0, &unknown)
         })
         .collect();
     let map_panel = MapPanel {
         grid: &grid,
-        map: &bhf.map,
+        map: &bhf.value.map,
         unknown: &unknown,
     };
-    let image = figure(&inputs, &fills, &map_panel);
+    let mut files: Vec<(PathBuf, Vec<u8>)> = vec![
+        (job.output_dir.join(OUTPUTS[1]), fills[0].image.to_png()),
+        (
+            job.output_dir.join(OUTPUTS[2]),
+            figure(&inputs, &fills, &map_panel).to_png(),
+        ),
+    ];
+    if job.example.is_some() {
+        files.extend(example_files(job, &sources));
+    }
     let summary = Summary {
         job: "sequence (paper §5.2)",
         width: grid.width,
@@ -176,21 +162,56 @@ pub fn run(job: &SequenceJob) -> Result<Summary> {
         vertices: grid.mesh.num_vertices(),
         faces: grid.mesh.num_faces(),
         inpainted_vertices: unknown.iter().filter(|&&u| u).count(),
-        registration: registration_summary(&grid, &registration, &unknown, registration_seconds),
-        inpainting: inpainting_summary(&grid, &bhf, visible_max_deviation),
+        registration: registration_summary(&grid, &registration, &unknown),
+        inpainting: inpainting_summary(&grid, &bhf, f0, &unknown),
         rows,
         seconds: clock.elapsed().as_secs_f64(),
         outputs: Vec::new(),
     };
-    let mut files: Vec<(PathBuf, Vec<u8>)> = vec![
-        (job.output_dir.join(OUTPUTS[1]), fills[0].image.to_png()),
-        (job.output_dir.join(OUTPUTS[2]), image.to_png()),
-    ];
-    if job.example.is_some() {
-        files.extend(example_files(job, &sources));
-    }
-    let outputs = write_all(&job.output_dir, &grid, &bhf, &unknown, &files)?;
+    let outputs = write_all(&job.output_dir, &grid, &bhf.value, &unknown, &files)?;
     Ok(Summary { outputs, ..summary })
+}
+
+/// A result and the seconds it took.
+struct Timed<T> {
+    value: T,
+    seconds: f64,
+}
+
+fn timed<T>(work: impl FnOnce() -> Result<T>) -> Result<Timed<T>> {
+    let clock = Instant::now();
+    let value = work()?;
+    Ok(Timed {
+        value,
+        seconds: clock.elapsed().as_secs_f64(),
+    })
+}
+
+/// The registration of the visible part and its inpainting over the occlusion, checked:
+/// no face folded, the visible vertices unmoved (to 1e-9).
+fn complete(
+    job: &SequenceJob,
+    grid: &ImageGrid,
+    inputs: &Inputs,
+    unknown: &[bool],
+    mask_name: &str,
+) -> Result<(Timed<Registration>, Timed<Inpainting>)> {
+    let registration =
+        timed(|| register(grid, &inputs.correspondences, &inputs.correspondences_name))?;
+    let f0 = &registration.value.map;
+    let bhf = timed(|| {
+        inpaint(&grid.mesh, f0, unknown, &job.options, |_| {}).with_context(|| {
+            format!("{mask_name}: cannot inpaint the registration over the occlusion")
+        })
+    })?;
+    let flipped = map_quality(&grid.mesh, &bhf.value.map).flipped_faces;
+    ensure!(flipped == 0, "the inpainted map folds {flipped} faces");
+    let deviation = max_deviation(&bhf.value.map, f0, unknown);
+    ensure!(
+        deviation <= 1e-9,
+        "the inpainted map moved the visible part by {deviation:e}"
+    );
+    Ok((registration, bhf))
 }
 
 /// The input files, or the example's inputs made in memory.
@@ -276,7 +297,7 @@ fn max_deviation(map: &[C64], f0: &[C64], unknown: &[bool]) -> f64 {
 }
 
 /// A map completing the registration (or none, for the naive fill).
-pub struct Completed {
+struct Completed {
     pub method: &'static str,
     pub label: &'static str,
     pub map: Option<Vec<C64>>,
@@ -290,14 +311,14 @@ fn compared_maps(
     f0: &[C64],
     unknown: &[bool],
     options: &InpaintOptions,
-    (bhf, bhf_seconds): (Vec<C64>, f64),
+    bhf: &Timed<Inpainting>,
 ) -> Result<Vec<Completed>> {
     let mut maps = vec![
         Completed {
             method: "bhf",
             label: "BHF inpainting",
-            map: Some(bhf),
-            seconds: bhf_seconds,
+            map: Some(bhf.value.map.clone()),
+            seconds: bhf.seconds,
         },
         Completed {
             method: "naive",
@@ -412,10 +433,10 @@ fn plane_unit(grid: &ImageGrid) -> f64 {
 
 fn registration_summary(
     grid: &ImageGrid,
-    r: &Registration,
+    timed: &Timed<Registration>,
     unknown: &[bool],
-    seconds: f64,
 ) -> RegistrationSummary {
+    let (r, seconds) = (&timed.value, timed.seconds);
     RegistrationSummary {
         correspondences: r.landmarks.len(),
         start: r.start,
@@ -427,7 +448,13 @@ fn registration_summary(
     }
 }
 
-fn inpainting_summary(grid: &ImageGrid, bhf: &Inpainting, deviation: f64) -> InpaintingSummary {
+fn inpainting_summary(
+    grid: &ImageGrid,
+    timed: &Timed<Inpainting>,
+    f0: &[C64],
+    unknown: &[bool],
+) -> InpaintingSummary {
+    let bhf = &timed.value;
     let q = map_quality(&grid.mesh, &bhf.map);
     InpaintingSummary {
         initialization: bhf.initialization,
@@ -436,7 +463,8 @@ fn inpainting_summary(grid: &ImageGrid, bhf: &Inpainting, deviation: f64) -> Inp
         mu_residual_l2: bhf.mu_residual_l2(),
         flipped_faces: q.flipped_faces,
         max_abs_mu: q.max_abs_mu,
-        visible_max_deviation: deviation,
+        visible_max_deviation: max_deviation(&bhf.map, f0, unknown),
+        seconds: timed.seconds,
     }
 }
 
