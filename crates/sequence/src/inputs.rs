@@ -31,7 +31,7 @@ pub struct Sources {
     pub truth: Option<Source>,
 }
 
-/// A point marked in both frames, in pixel coordinates (see [`crate::grid`]).
+/// A point marked in both frames, in pixel coordinates (see [`crate::ImageGrid`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Correspondence {
     /// Its line in the CSV file (1-based), for messages.
