@@ -710,4 +710,84 @@ mod tests {
             assert!((j - dt.jacobian()).abs() < 1e-9 * j.abs());
         }
     }
+
+    /// Files for a `w × h` sequence whose frame 2 is frame 1 moved by `shift` pixels, hidden
+    /// under a vertical bar, with correspondences on a lattice of visible points.
+    fn shifted_sequence(dir: &Path, (w, h): (usize, usize), shift: [f64; 2]) -> SequenceJob {
+        let pattern = |x: f64, y: f64| {
+            let v = |a: f64| (127.5 + 127.0 * a.sin()).round() as u8;
+            [v(x / 5.0), v(y / 7.0), v((x + y) / 9.0)]
+        };
+        let mut frame1 = bhf_render::Image::new(w, h, [0; 3]);
+        let mut truth = frame1.clone();
+        let mut mask = frame1.clone();
+        for y in 0..h {
+            for x in 0..w {
+                let (fx, fy) = (x as f64, y as f64);
+                frame1.set(x, y, pattern(fx, fy));
+                truth.set(x, y, pattern(fx - shift[0], fy - shift[1]));
+            }
+        }
+        // Away from the border, so that frame 1 is sampled inside itself.
+        let bar = (w / 3, h / 6, w / 4, 2 * h / 3);
+        mask.fill_rect(bar.0, bar.1, bar.2, bar.3, [255; 3]);
+        let mut occluded = truth.clone();
+        occluded.fill_rect(bar.0, bar.1, bar.2, bar.3, [0; 3]);
+        let mut csv = String::from("x1,y1,x2,y2\n");
+        for j in 1..6 {
+            for i in 1..8 {
+                let (x2, y2) = (i as f64 * w as f64 / 8.0, j as f64 * h as f64 / 6.0);
+                if x2 < bar.0 as f64 - 6.0 || x2 > (bar.0 + bar.2) as f64 + 6.0 {
+                    csv += &format!("{},{},{x2},{y2}\n", x2 - shift[0], y2 - shift[1]);
+                }
+            }
+        }
+        let write = |name: &str, bytes: &[u8]| {
+            let path = dir.join(name);
+            std::fs::write(&path, bytes).unwrap();
+            Some(path)
+        };
+        SequenceJob {
+            output_dir: dir.join("out"),
+            frame1: write("f1.png", &frame1.to_png()),
+            frame2: write("f2.png", &occluded.to_png()),
+            mask: write("mask.png", &mask.to_png()),
+            correspondences: write("c.csv", csv.as_bytes()),
+            truth: write("truth.png", &truth.to_png()),
+            example: None,
+            cell_pixels: 4.0,
+            options: InpaintOptions::default(),
+        }
+    }
+
+    #[test]
+    fn a_translated_rectangular_sequence_is_filled_exactly_through_the_map() {
+        let dir = tempfile::tempdir().unwrap();
+        let job = shifted_sequence(dir.path(), (96, 60), [3.0, -2.0]);
+        let summary = run(&job).unwrap();
+        assert_eq!(summary.cells, [24, 15]);
+        let rms = |m: &str| {
+            let r = summary.rows.iter().find(|r| r.method == m).unwrap();
+            (r.rms_error.unwrap(), r.flipped_faces)
+        };
+        // A translation has μ = 0 everywhere: BHF, the interpolations and the linear Beltrami
+        // solve all rebuild it, so their fills are frame 1 moved back, up to rounding.
+        for m in ["bhf", "linear", "cubic", "lbs"] {
+            let (e, flipped) = rms(m);
+            assert!(
+                e < 0.5 && flipped == 0,
+                "{m}: {e} grey levels, {flipped} flipped"
+            );
+        }
+        assert!(rms("naive").0 > 20.0, "{:?}", rms("naive"));
+        assert!(summary
+            .rows
+            .iter()
+            .all(|r| r.map_rms_error_pixels.is_none()));
+        assert!(job.output_dir.join("map.vtp").is_file());
+        assert!(
+            !job.output_dir.join("frame1.png").exists(),
+            "only the example writes inputs"
+        );
+    }
 }
