@@ -3,6 +3,7 @@
 
 mod bad_input;
 mod fuzz;
+mod sequence;
 
 use bhf_io::read_mesh;
 use std::path::{Path, PathBuf};

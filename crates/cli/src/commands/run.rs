@@ -49,6 +49,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
             let s = bhf_cortex::register(&job, &mut outputs)?;
             summary::emit(outputs, &s, Some(&job.output_dir.join("summary.json")))
         }
+        Job::Sequence(job) => {
+            let mut outputs = OutputSet::new();
+            let s = bhf_sequence::run(&job, &mut outputs)?;
+            summary::emit(outputs, &s, Some(&job.output_dir.join("summary.json")))
+        }
     }
 }
 
