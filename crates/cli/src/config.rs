@@ -65,6 +65,7 @@ impl Job {
             }
             Self::InpaintExperiment(job) => {
                 check_iterations(job.options.max_iterations)?;
+                check_both_solvers(job.options.solver)?;
                 check_panel(job.panel_pixels)?;
                 if !(8..=1024).contains(&job.n) {
                     return Err(format!("n must be between 8 and 1024, got {}", job.n));
@@ -77,6 +78,7 @@ impl Job {
             }
             Self::RefineExperiment(job) => {
                 check_iterations(job.options.max_iterations)?;
+                check_both_solvers(job.options.solver)?;
                 check_panel(job.panel_pixels)?;
                 let fine = job.coarse.saturating_mul(job.factor);
                 if job.coarse < 4 || job.factor < 1 || fine > 1024 {
@@ -110,6 +112,16 @@ pub fn check_grid(key: &str, cells: usize) -> Result<(), String> {
 fn check_iterations(n: usize) -> Result<(), String> {
     if n == 0 {
         return Err("options.max_iterations must be at least 1".into());
+    }
+    Ok(())
+}
+
+fn check_both_solvers(solver: bhf_flow::Solver) -> Result<(), String> {
+    if solver != bhf_flow::Solver::Bhf {
+        return Err(
+            "options.solver: the experiment runs both solvers (rows bhf and lbs); leave the key out"
+                .into(),
+        );
     }
     Ok(())
 }

@@ -5,8 +5,8 @@ use crate::commands::inpaint::{run_inpaint, write_inpainting};
 use crate::config::InpaintExperimentJob;
 use crate::map_file::{complex_array, map_output, Domain};
 use crate::{shown, summary};
-use anyhow::{ensure, Result};
-use bhf_flow::{mu_residual_l2, Solver};
+use anyhow::Result;
+use bhf_flow::mu_residual_l2;
 use bhf_inpaint::{interpolate_coordinates, linear_beltrami_inpainting, CoordinateInterpolation};
 use bhf_io::{DataArray, MeshData, OutputSet};
 use bhf_mesh::{beltrami_coefficients, grid, map_quality, AnalyticMap, TriMesh, C64};
@@ -45,10 +45,6 @@ struct Summary {
 }
 
 pub fn run(job: &InpaintExperimentJob) -> Result<()> {
-    ensure!(
-        job.options.solver == Solver::Bhf,
-        "options.solver: the experiment runs both solvers (rows bhf and lbs); leave the key out"
-    );
     let mesh = grid(job.n);
     let truth = AnalyticMap::Distorted.apply(&mesh.source_points());
     let centre = most_distorted_point(&mesh, &truth);

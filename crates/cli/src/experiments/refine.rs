@@ -6,8 +6,8 @@ use crate::commands::refine::run_refine;
 use crate::config::{RefineCase, RefineExperimentJob};
 use crate::map_file::{complex_array, map_output, Domain};
 use crate::{shown, summary};
-use anyhow::{ensure, Result};
-use bhf_flow::{mu_residual_l2, Solver};
+use anyhow::Result;
+use bhf_flow::mu_residual_l2;
 use bhf_io::{MeshData, OutputSet};
 use bhf_mesh::{beltrami_coefficients, dual_edges, grid, map_quality, AnalyticMap, TriMesh, C64};
 use bhf_refine::{interpolate_grid_map, linear_beltrami_refinement, GridInterpolation};
@@ -76,10 +76,6 @@ fn mesh(n: usize, case: RefineCase) -> TriMesh {
 }
 
 pub fn run(job: &RefineExperimentJob) -> Result<()> {
-    ensure!(
-        job.options.solver == Solver::Bhf,
-        "options.solver: the experiment runs both solvers (rows bhf and lbs); leave the key out"
-    );
     let (l, k) = (job.coarse, job.factor);
     let (coarse, fine) = (mesh(l, job.case), mesh(l * k, job.case));
     let map = AnalyticMap::Distorted;
