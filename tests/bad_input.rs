@@ -275,6 +275,15 @@ fn config_and_usage_errors_are_one_line() {
         &bhf(&["run", path_str(&bad)]),
         &["bad.toml", "in `options.solver`", "unknown variant `flow`"],
     );
+    std::fs::write(
+        &bad,
+        "job = \"inpaint_experiment\"\noutput_dir = \"o\"\nn = 16\nhole_half_width = 0.2\n[options]\nsolver = \"lbs\"\n",
+    )
+    .unwrap();
+    assert_one_line(
+        &bhf(&["run", path_str(&bad)]),
+        &["bad.toml", "options.solver", "runs both solvers"],
+    );
     for args in [
         &["refine", "--bogus", "3"][..],
         &["frobnicate"],
