@@ -296,3 +296,17 @@ fn config_and_usage_errors_are_one_line() {
         assert!(stderr.contains("see bhf --help"), "{stderr}");
     }
 }
+
+#[test]
+fn logs_redirected_to_a_file_carry_no_colour_escapes() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = cortex_config(dir.path(), &[]);
+    let out = bhf(&["run", path_str(&config)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("INFO"), "{stderr}");
+    assert!(
+        !stderr.contains('\u{1b}'),
+        "colour escapes in a redirected log: {stderr:?}"
+    );
+}

@@ -50,7 +50,9 @@ pub enum Command {
     Inpaint(commands::inpaint::InpaintArgs),
     /// Refine a map known on a coarse grid to a finer grid (the paper's Algorithm 2).
     Refine(commands::refine::RefineArgs),
-    /// Run a job from its config file (configs/ has worked examples).
+    /// Run a job from its config file: its `job` key is one of cortex (the main job),
+    /// registration, sequence, inpaint, refine, inpaint_experiment, refine_experiment
+    /// (configs/ has a worked example of each).
     Run(commands::run::RunArgs),
     /// The main job's first stage for a workflow engine: read, cut, flatten, trace, plan;
     /// write the work folder (plan.bin, units/K.bin, manifest.json).
@@ -131,7 +133,15 @@ fn init_logging() {
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
+        .with_ansi(colour_on_stderr())
         .try_init();
+}
+
+/// Colour escapes only on a terminal, and never with `NO_COLOR` set (https://no-color.org):
+/// a log redirected to a file stays plain text.
+fn colour_on_stderr() -> bool {
+    use std::io::IsTerminal;
+    std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty())
 }
 
 /// An error and its causes on one line, each cause said once: a cause whose text the message

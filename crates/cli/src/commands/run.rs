@@ -9,7 +9,9 @@ use std::path::PathBuf;
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// The job's config file (TOML); see configs/ for worked examples.
+    /// The job's config file (TOML). Its `job` key names the kind: `cortex` (the main job),
+    /// `registration`, `sequence`, `inpaint`, `refine`, `inpaint_experiment`,
+    /// `refine_experiment`; configs/ has a worked example of each, and unknown keys are errors.
     pub config: PathBuf,
 }
 
