@@ -2,6 +2,7 @@
 //! input is refused (non-zero exit, a message naming the file and the problem, no output).
 
 mod bad_input;
+mod docs;
 mod fuzz;
 mod sequence;
 

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 /// out. The hemisphere's files are given by `subject` or one by one; its curves by a landmark
 /// set (`landmarks`) or one by one (`[[curves]]`). Relative paths are taken from the current
 /// folder.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CortexJob {
     pub output_dir: PathBuf,
@@ -61,7 +61,7 @@ pub struct CortexJob {
 }
 
 /// A subject's files, found by convention.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Subject {
     /// A FreeSurfer subject folder (`surf/`, `label/`), with `hemi`.
@@ -72,7 +72,7 @@ pub struct Subject {
 }
 
 /// The GIFTI files of one hemisphere.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct GiftiSubject {
     pub white: PathBuf,
@@ -187,7 +187,7 @@ impl SurfaceKind {
 
 /// Where the medial wall is: thickness 0 in a per-vertex file, a non-zero mask, or every
 /// vertex outside a label of the cortex (FreeSurfer's `?h.cortex.label`).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, rename_all = "lowercase")]
 pub enum MedialWall {
     Thickness(PathBuf),
@@ -205,7 +205,7 @@ pub enum Mode {
 }
 
 /// A landmark curve: surface vertex ids and a target in the disk.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CurveSpec {
     pub name: String,
@@ -216,7 +216,7 @@ pub struct CurveSpec {
 }
 
 /// How a curve's vertices are given.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum CurveSource {
     /// Traced along the sulcal fundus between two surface vertices.
@@ -228,11 +228,11 @@ pub enum CurveSource {
 }
 
 /// Where a curve goes: the chord between its end points, or a polyline of the disk.
-#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(untagged)]
 pub enum CurveTarget {
     #[default]
-    #[serde(deserialize_with = "straighten")]
+    #[serde(deserialize_with = "straighten", serialize_with = "straighten_word")]
     Straighten,
     Polyline(Vec<[f64; 2]>),
 }
@@ -246,6 +246,10 @@ fn straighten<'de, D: serde::Deserializer<'de>>(d: D) -> Result<(), D::Error> {
             "unknown target '{word}': use \"straighten\" or a list of [x, y] points"
         )))
     }
+}
+
+fn straighten_word<S: serde::Serializer>(s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str("straighten")
 }
 
 fn default_region_radius() -> f64 {

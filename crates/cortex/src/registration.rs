@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 
 /// The config of a registration: two cortex configs (the moving one takes the fixed one's
 /// targets) and a per-vertex measure of each to compare (their curvature, say).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RegistrationJob {
     pub output_dir: PathBuf,
