@@ -90,15 +90,16 @@ fn grid_then_reconstruct_recovers_the_bump_map() {
         .map(|i| (f.tuple(i)[0] - f_true.tuple(i)[0]).hypot(f.tuple(i)[1] - f_true.tuple(i)[1]))
         .fold(0.0, f64::max);
     assert!(err < 1e-4, "max |f - f_true| = {err}");
-    for name in ["mu", "abs_mu", "jacobian", "mu_target"] {
+    assert_map_arrays(&map, &["mu", "abs_mu", "jacobian", "mu_target"]);
+}
+
+/// A map file holds the cell arrays `names`, and its Jacobian is positive on every face.
+fn assert_map_arrays(map: &bhf_io::MeshData, names: &[&str]) {
+    for name in names {
         assert!(map.cell_array(name).is_some(), "cell array {name}");
     }
-    assert!(map
-        .cell_array("jacobian")
-        .unwrap()
-        .values
-        .iter()
-        .all(|&j| j > 0.0));
+    let jacobian = &map.cell_array("jacobian").expect("jacobian").values;
+    assert!(jacobian.iter().all(|&j| j > 0.0), "a face folds");
 }
 
 /// A legacy ASCII file: the unit square as two triangles (or whatever `cells` says), with a

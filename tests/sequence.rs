@@ -90,15 +90,7 @@ fn the_gingerbread_example_fills_the_bar_better_than_no_map_without_folds() {
         assert!(out.join(name).is_file(), "{name}");
     }
     let map = bhf_io::read_mesh(&out.join("map.vtp")).unwrap();
-    for name in ["mu", "abs_mu", "jacobian"] {
-        assert!(map.cell_array(name).is_some(), "{name}");
-    }
-    assert!(map
-        .cell_array("jacobian")
-        .unwrap()
-        .values
-        .iter()
-        .all(|&j| j > 0.0));
+    super::assert_map_arrays(&map, &["mu", "abs_mu", "jacobian"]);
 }
 
 #[test]
