@@ -1,181 +1,102 @@
-//! A built-in 5×9 bitmap font, so figures can carry labels without a font file or a
-//! text-shaping dependency.
+//! Text in figures: DejaVu Sans (embedded, `fonts/DejaVuSans.ttf`, Bitstream Vera licence in
+//! `fonts/LICENSE-DejaVu.txt`), laid out and rasterized with antialiasing by `ab_glyph`.
 //!
-//! Each glyph is 5 columns by 9 rows: rows 0–6 hold capitals and digits (row 6 is the
-//! baseline), rows 7–8 hold descenders. Characters advance by 6 columns and lines by 11 rows.
+//! A `scale` picks the size: at scale `s` a line of text is `12 s` pixels high (ascender to
+//! descender), so scale 1 suits tick labels and scale 2 titles. Lines are left-aligned, `\n` starts a new one, and pairs are kerned.
 
 use crate::image::{Image, Rgb};
+use ab_glyph::{point, Font, FontRef, GlyphId, PxScale, ScaleFont};
+use std::sync::OnceLock;
 
-/// Width of one glyph, in font pixels.
-pub const GLYPH_WIDTH: usize = 5;
-/// Height of one glyph cell including descenders, in font pixels.
-pub const GLYPH_HEIGHT: usize = 9;
-const ADVANCE: usize = GLYPH_WIDTH + 1;
-const LINE_ADVANCE: usize = GLYPH_HEIGHT + 2;
+const FONT_BYTES: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+/// Line height in pixels at scale 1 (ab_glyph's `PxScale` is the ascender-to-descender height).
+const LINE_PX: f32 = 12.0;
+
+/// Width of the box of one digit at scale 1, in pixels (all digits have the same advance).
+pub const GLYPH_WIDTH: usize = 7;
+/// Height of one line of text at scale 1, in pixels: ascender to descender.
+pub const GLYPH_HEIGHT: usize = 12;
+
+fn font() -> &'static FontRef<'static> {
+    static FONT: OnceLock<FontRef<'static>> = OnceLock::new();
+    // The bytes are compiled in and checked by the tests: failing here is a build defect.
+    FONT.get_or_init(|| FontRef::try_from_slice(FONT_BYTES).expect("the embedded font parses"))
+}
 
 /// Scale 0 would draw nothing and enormous scales would overflow the layout arithmetic.
-fn effective_scale(scale: usize) -> usize {
-    scale.clamp(1, 1 << 16)
+fn px_scale(scale: usize) -> PxScale {
+    PxScale::from(LINE_PX * scale.clamp(1, 1 << 10) as f32)
+}
+
+/// The glyphs of one line with their pen positions (pixels from the line's left end), and
+/// the line's advance width.
+fn layout_line(line: &str, scale: PxScale) -> (Vec<(GlyphId, f32)>, f32) {
+    let f = font().as_scaled(scale);
+    let mut caret = 0.0;
+    let mut previous: Option<GlyphId> = None;
+    let mut glyphs = Vec::with_capacity(line.len());
+    for c in line.chars() {
+        let id = f.glyph_id(c);
+        if let Some(p) = previous {
+            caret += f.kern(p, id);
+        }
+        glyphs.push((id, caret));
+        caret += f.h_advance(id);
+        previous = Some(id);
+    }
+    (glyphs, caret)
+}
+
+fn line_height(scale: PxScale) -> usize {
+    font().as_scaled(scale).height().ceil() as usize
 }
 
 /// Size `(width, height)` in image pixels of the box that [`Image::draw_text`] paints `text`
-/// into at `scale` (0 counts as 1): the longest line's glyph cells by the lines' cells.
+/// into at `scale` (0 counts as 1): the widest line's advance by the lines' heights.
 /// Empty text has size `(0, 0)`.
 pub fn text_size(text: &str, scale: usize) -> (usize, usize) {
     if text.is_empty() {
         return (0, 0);
     }
-    let scale = effective_scale(scale);
-    let columns = text.lines().map(|l| l.chars().count()).max().unwrap_or(0);
-    // `lines()` drops a trailing newline, but the caller asked for the empty line after it.
-    let rows = text.split('\n').count();
-    let width = (columns * ADVANCE).saturating_sub(1) * scale;
-    let height = ((rows - 1) * LINE_ADVANCE + GLYPH_HEIGHT) * scale;
-    (width, height)
+    let px = px_scale(scale);
+    let width = text
+        .split('\n')
+        .map(|l| layout_line(l, px).1.ceil() as usize)
+        .max()
+        .unwrap_or(0);
+    (width, text.split('\n').count() * line_height(px))
 }
 
 impl Image {
-    /// Draws `text` with its top-left corner at pixel `(x, y)`, each font pixel a
-    /// `scale × scale` block (0 counts as 1), clipped to the image.
+    /// Draws `text` with the top-left corner of its box (see [`text_size`]) at pixel
+    /// `(x, y)`, antialiased, clipped to that box and to the image.
     ///
-    /// Covers ASCII letters, digits, punctuation and space, plus `² ³ μ µ ° × ± · θ λ Δ →`;
-    /// `\n` starts a new line and other characters draw as a hollow box. Everything painted
-    /// lies inside the box given by [`text_size`].
+    /// Any character the font has draws (Latin, Greek, `² ³ μ ° × ± · → ≤`, ...); one it
+    /// lacks draws as the font's hollow box.
     pub fn draw_text(&mut self, x: usize, y: usize, text: &str, color: Rgb, scale: usize) {
-        let scale = effective_scale(scale);
-        for (line_index, line) in text.split('\n').enumerate() {
-            // Saturating: text placed absurdly far away is clipped, not an overflow panic.
-            let top = y.saturating_add(line_index.saturating_mul(LINE_ADVANCE * scale));
-            for (i, c) in line.chars().enumerate() {
-                let left = x.saturating_add(i.saturating_mul(ADVANCE * scale));
-                self.draw_glyph(left, top, c, color, scale);
+        let (w, h) = text_size(text, scale);
+        let (x1, y1) = (x.saturating_add(w), y.saturating_add(h));
+        let px = px_scale(scale);
+        let f = font().as_scaled(px);
+        let line_h = line_height(px);
+        for (k, line) in text.split('\n').enumerate() {
+            let baseline = y as f32 + (k * line_h) as f32 + f.ascent();
+            for (id, caret) in layout_line(line, px).0 {
+                let glyph = id.with_scale_and_position(px, point(x as f32 + caret, baseline));
+                let Some(outline) = font().outline_glyph(glyph) else {
+                    continue; // a space
+                };
+                let min = outline.px_bounds().min;
+                outline.draw(|gx, gy, coverage| {
+                    let (px, py) = (min.x as i64 + gx as i64, min.y as i64 + gy as i64);
+                    let inside =
+                        (x as i64..x1 as i64).contains(&px) && (y as i64..y1 as i64).contains(&py);
+                    if inside {
+                        self.blend(px as usize, py as usize, color, coverage as f64);
+                    }
+                });
             }
         }
-    }
-
-    fn draw_glyph(&mut self, x: usize, y: usize, c: char, color: Rgb, scale: usize) {
-        for (row, bits) in glyph(c).split_whitespace().enumerate().take(GLYPH_HEIGHT) {
-            for (col, bit) in bits.bytes().enumerate().take(GLYPH_WIDTH) {
-                if bit == b'#' {
-                    let (px, py) = (x.saturating_add(col * scale), y.saturating_add(row * scale));
-                    self.fill_rect(px, py, scale, scale, color);
-                }
-            }
-        }
-    }
-}
-
-/// The glyph's rows, top to bottom, as whitespace-separated strings of `#` (ink) and `.`;
-/// rows not listed are blank.
-fn glyph(c: char) -> &'static str {
-    match c {
-        ' ' | '\t' => "",
-        'A' => ".###. #...# #...# ##### #...# #...# #...#",
-        'B' => "####. #...# #...# ####. #...# #...# ####.",
-        'C' => ".###. #...# #.... #.... #.... #...# .###.",
-        'D' => "####. #...# #...# #...# #...# #...# ####.",
-        'E' => "##### #.... #.... ####. #.... #.... #####",
-        'F' => "##### #.... #.... ####. #.... #.... #....",
-        'G' => ".###. #...# #.... #.### #...# #...# .####",
-        'H' => "#...# #...# #...# ##### #...# #...# #...#",
-        'I' => ".###. ..#.. ..#.. ..#.. ..#.. ..#.. .###.",
-        'J' => "..### ...#. ...#. ...#. ...#. #..#. .##..",
-        'K' => "#...# #..#. #.#.. ##... #.#.. #..#. #...#",
-        'L' => "#.... #.... #.... #.... #.... #.... #####",
-        'M' => "#...# ##.## #.#.# #.#.# #...# #...# #...#",
-        'N' => "#...# #...# ##..# #.#.# #..## #...# #...#",
-        'O' => ".###. #...# #...# #...# #...# #...# .###.",
-        'P' => "####. #...# #...# ####. #.... #.... #....",
-        'Q' => ".###. #...# #...# #...# #.#.# #..#. .##.#",
-        'R' => "####. #...# #...# ####. #.#.. #..#. #...#",
-        'S' => ".#### #.... #.... .###. ....# ....# ####.",
-        'T' => "##### ..#.. ..#.. ..#.. ..#.. ..#.. ..#..",
-        'U' => "#...# #...# #...# #...# #...# #...# .###.",
-        'V' => "#...# #...# #...# #...# #...# .#.#. ..#..",
-        'W' => "#...# #...# #...# #.#.# #.#.# #.#.# .#.#.",
-        'X' => "#...# #...# .#.#. ..#.. .#.#. #...# #...#",
-        'Y' => "#...# #...# .#.#. ..#.. ..#.. ..#.. ..#..",
-        'Z' => "##### ....# ...#. ..#.. .#... #.... #####",
-        'a' => "..... ..... .###. ....# .#### #...# .####",
-        'b' => "#.... #.... #.##. ##..# #...# #...# ####.",
-        'c' => "..... ..... .###. #.... #.... #...# .###.",
-        'd' => "....# ....# .##.# #..## #...# #...# .####",
-        'e' => "..... ..... .###. #...# ##### #.... .###.",
-        'f' => "..##. .#..# .#... ###.. .#... .#... .#...",
-        'g' => "..... ..... .#### #...# #...# .#### ....# #...# .###.",
-        'h' => "#.... #.... #.##. ##..# #...# #...# #...#",
-        'i' => "..#.. ..... .##.. ..#.. ..#.. ..#.. .###.",
-        'j' => "...#. ..... ..##. ...#. ...#. ...#. ...#. #..#. .##..",
-        'k' => "#.... #.... #..#. #.#.. ##... #.#.. #..#.",
-        'l' => ".##.. ..#.. ..#.. ..#.. ..#.. ..#.. .###.",
-        'm' => "..... ..... ##.#. #.#.# #.#.# #.#.# #.#.#",
-        'n' => "..... ..... #.##. ##..# #...# #...# #...#",
-        'o' => "..... ..... .###. #...# #...# #...# .###.",
-        'p' => "..... ..... ####. #...# #...# #...# ####. #.... #....",
-        'q' => "..... ..... .#### #...# #...# #...# .#### ....# ....#",
-        'r' => "..... ..... #.##. ##..# #.... #.... #....",
-        's' => "..... ..... .###. #.... .###. ....# ####.",
-        't' => ".#... .#... ###.. .#... .#... .#..# ..##.",
-        'u' => "..... ..... #...# #...# #...# #..## .##.#",
-        'v' => "..... ..... #...# #...# #...# .#.#. ..#..",
-        'w' => "..... ..... #...# #...# #.#.# #.#.# .#.#.",
-        'x' => "..... ..... #...# .#.#. ..#.. .#.#. #...#",
-        'y' => "..... ..... #...# #...# #...# #...# .#### ....# .###.",
-        'z' => "..... ..... ##### ...#. ..#.. .#... #####",
-        '0' => ".###. #...# #..## #.#.# ##..# #...# .###.",
-        '1' => "..#.. .##.. ..#.. ..#.. ..#.. ..#.. .###.",
-        '2' => ".###. #...# ....# ...#. ..#.. .#... #####",
-        '3' => "##### ...#. ..#.. ...#. ....# #...# .###.",
-        '4' => "...#. ..##. .#.#. #..#. ##### ...#. ...#.",
-        '5' => "##### #.... ####. ....# ....# #...# .###.",
-        '6' => "..##. .#... #.... ####. #...# #...# .###.",
-        '7' => "##### ....# ...#. ..#.. .#... .#... .#...",
-        '8' => ".###. #...# #...# .###. #...# #...# .###.",
-        '9' => ".###. #...# #...# .#### ....# ...#. .##..",
-        '.' => "..... ..... ..... ..... ..... .##.. .##..",
-        ',' => "..... ..... ..... ..... ..... .##.. .##.. ..#.. .#...",
-        ':' => "..... .##.. .##.. ..... .##.. .##.. .....",
-        ';' => "..... .##.. .##.. ..... .##.. .##.. ..#.. .#...",
-        '-' => "..... ..... ..... ##### ..... ..... .....",
-        '+' => "..... ..#.. ..#.. ##### ..#.. ..#.. .....",
-        '=' => "..... ..... ##### ..... ##### ..... .....",
-        '(' => "...#. ..#.. .#... .#... .#... ..#.. ...#.",
-        ')' => ".#... ..#.. ...#. ...#. ...#. ..#.. .#...",
-        '[' => ".###. .#... .#... .#... .#... .#... .###.",
-        ']' => ".###. ...#. ...#. ...#. ...#. ...#. .###.",
-        '{' => "...## ..#.. ..#.. .#... ..#.. ..#.. ...##",
-        '}' => "##... ..#.. ..#.. ...#. ..#.. ..#.. ##...",
-        '/' => "....# ....# ...#. ..#.. .#... #.... #....",
-        '\\' => "#.... #.... .#... ..#.. ...#. ....# ....#",
-        '%' => "##... ##..# ...#. ..#.. .#... #..## ...##",
-        '|' => "..#.. ..#.. ..#.. ..#.. ..#.. ..#.. ..#.. ..#..",
-        '_' => "..... ..... ..... ..... ..... ..... ..... #####",
-        '#' => ".#.#. .#.#. ##### .#.#. ##### .#.#. .#.#.",
-        '<' => "...#. ..#.. .#... #.... .#... ..#.. ...#.",
-        '>' => ".#... ..#.. ...#. ....# ...#. ..#.. .#...",
-        '!' => "..#.. ..#.. ..#.. ..#.. ..#.. ..... ..#..",
-        '?' => ".###. #...# ....# ...#. ..#.. ..... ..#..",
-        '\'' => "..#.. ..#.. .#... ..... ..... ..... .....",
-        '"' => ".#.#. .#.#. ..... ..... ..... ..... .....",
-        '`' => ".#... ..#.. ..... ..... ..... ..... .....",
-        '*' => "..... ..#.. #.#.# .###. #.#.# ..#.. .....",
-        '^' => "..#.. .#.#. #...# ..... ..... ..... .....",
-        '~' => "..... ..... .#... #.#.# ...#. ..... .....",
-        '@' => ".###. #...# #.### #.#.# #.### #.... .###.",
-        '&' => ".##.. #..#. #.#.. .#... #.#.# #..#. .##.#",
-        '$' => "..#.. .#### #.#.. .###. ..#.# ####. ..#..",
-        '²' => ".##.. #..#. ..#.. .#... ####. ..... .....",
-        '³' => "###.. ...#. .##.. ...#. ###.. ..... .....",
-        'μ' | 'µ' => "..... ..... #...# #...# #...# #..## ###.# #.... #....",
-        '°' => ".##.. #..#. .##.. ..... ..... ..... .....",
-        '×' => "..... #...# .#.#. ..#.. .#.#. #...# .....",
-        '±' => "..#.. ..#.. ##### ..#.. ..#.. ..... #####",
-        '·' => "..... ..... ..... .##.. .##.. ..... .....",
-        'θ' => ".###. #...# #...# ##### #...# #...# .###.",
-        'λ' => ".#... ..#.. ..#.. .#.#. .#.#. #...# #...#",
-        'Δ' => "..#.. ..#.. .#.#. .#.#. #...# #...# #####",
-        '→' => "..... ..#.. ...#. ##### ...#. ..#.. .....",
-        _ => "##### #...# #...# #...# #...# #...# #####",
     }
 }
 
@@ -184,25 +105,43 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_glyph_fits_its_cell() {
-        let chars = (' '..='~').chain("²³μµ°×±·θλΔ→".chars());
-        for c in chars {
-            let rows: Vec<&str> = glyph(c).split_whitespace().collect();
-            assert!(rows.len() <= GLYPH_HEIGHT, "{c:?} has {} rows", rows.len());
-            for row in rows {
-                assert_eq!(row.len(), GLYPH_WIDTH, "{c:?} row {row:?}");
-                assert!(
-                    row.bytes().all(|b| b == b'#' || b == b'.'),
-                    "{c:?} row {row:?}"
-                );
-            }
-        }
+    fn the_constants_are_the_fonts_metrics() {
+        assert_eq!(text_size("0", 1), (GLYPH_WIDTH, GLYPH_HEIGHT));
+        assert_eq!(text_size("0123456789", 1).0, 66);
+        assert_eq!(text_size("", 1), (0, 0));
+        // Two lines are twice as high; a larger scale is proportionally larger.
+        assert_eq!(text_size("ab\nc", 1).1, 2 * GLYPH_HEIGHT);
+        let (w1, _) = text_size("sulcus", 1);
+        let (w3, _) = text_size("sulcus", 3);
+        assert!((3 * w1).abs_diff(w3) <= 3, "{w1} {w3}");
     }
 
     #[test]
-    fn text_size_counts_cells() {
-        assert_eq!(text_size("", 1), (0, 0));
-        assert_eq!(text_size("ab", 1), (11, 9));
-        assert_eq!(text_size("ab\nc", 2), (22, 40));
+    fn text_inks_inside_its_box_and_only_there() {
+        let mut img = Image::new(80, 40, [255, 255, 255]);
+        let (w, h) = text_size("jQ|μ²", 2);
+        img.draw_text(5, 3, "jQ|μ²", [0, 0, 0], 2);
+        let mut inked = 0;
+        for y in 0..img.height {
+            for x in 0..img.width {
+                if img.get(x, y) != Some([255, 255, 255]) {
+                    inked += 1;
+                    assert!(
+                        (5..5 + w).contains(&x) && (3..3 + h).contains(&y),
+                        "{x} {y}"
+                    );
+                }
+            }
+        }
+        assert!(inked > 50, "{inked}");
+        // Antialiased: some pixels are neither ink nor paper.
+        assert!(img.pixels.iter().any(|p| p[0] > 30 && p[0] < 220));
+    }
+
+    #[test]
+    fn the_font_has_the_symbols_figures_use() {
+        for c in "μ²³°×±·→≤≥Δθλ|".chars() {
+            assert_ne!(font().glyph_id(c), GlyphId(0), "{c:?}");
+        }
     }
 }

@@ -5,11 +5,12 @@
 //! ([`rasterize_triangle`]), the 2D figures of a map between planar meshes
 //! ([`draw_checker_map`], [`draw_scalar_field`], [`draw_face_field`], [`draw_edges`],
 //! [`draw_polyline`], [`colorbar`]), textured orthographic renders of 3D surfaces
-//! ([`render_textured_surface`] with [`checker_texture`] or [`RasterTexture`]), a built-in
-//! bitmap font ([`Image::draw_text`]), layout ([`hstack`], [`vstack`], [`titled`]) and
-//! log-log line plots ([`loglog_plot`]).
+//! ([`render_textured_surface`] with [`checker_texture`] or [`RasterTexture`]), text
+//! ([`Image::draw_text`], in the embedded DejaVu Sans), layout ([`hstack`], [`vstack`],
+//! [`titled`]) and log-log line plots ([`loglog_plot`]).
 //!
-//! **May depend on** the `png` encoder and the standard library only. It depends on no
+//! **May depend on** the `png` encoder, `ab_glyph` (glyph outlines), `tiny-skia`
+//! (antialiased strokes) and the standard library. It depends on no
 //! other bhf crate: meshes come in as plain slices (`&[[usize; 3]]` faces, `&[[f64; 2]]` or
 //! `&[[f64; 3]]` positions). It does **no file I/O**: PNG bytes are returned and the caller
 //! writes them (atomically).
@@ -43,6 +44,7 @@ mod image;
 mod plane;
 mod plot;
 mod raster;
+mod stroke;
 mod surface;
 mod texture;
 mod view;

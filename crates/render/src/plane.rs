@@ -6,7 +6,8 @@
 
 use crate::colormap::Colormap;
 use crate::image::{mix, Image, Rgb};
-use crate::raster::{rasterize_triangle, Coverage};
+use crate::raster::rasterize_triangle;
+use crate::stroke::stroke_polylines;
 use crate::view::View2;
 
 /// Light squares of [`draw_checker_map`].
@@ -159,15 +160,8 @@ pub fn draw_polyline(
     color: Rgb,
     width_px: f64,
 ) {
-    let mut coverage = Coverage::new(img.width, img.height);
     let pixels: Vec<[f64; 2]> = points.iter().map(|&p| view.to_pixel(p)).collect();
-    for pair in pixels.windows(2) {
-        coverage.add_segment(pair[0], pair[1], 0.5 * width_px);
-    }
-    if let [single] = pixels[..] {
-        coverage.add_segment(single, single, 0.5 * width_px);
-    }
-    coverage.apply(img, color);
+    stroke_polylines(img, &[pixels], width_px, color);
 }
 
 /// Draws every edge of the mesh once as a thin (1 pixel) anti-aliased line: a wireframe.
@@ -188,11 +182,11 @@ pub fn draw_edges(
         .collect();
     edges.sort_unstable();
     edges.dedup();
-    let mut coverage = Coverage::new(img.width, img.height);
-    for [a, b] in edges {
-        coverage.add_segment(view.to_pixel(points[a]), view.to_pixel(points[b]), 0.5);
-    }
-    coverage.apply(img, color);
+    let segments: Vec<Vec<[f64; 2]>> = edges
+        .into_iter()
+        .map(|[a, b]| vec![view.to_pixel(points[a]), view.to_pixel(points[b])])
+        .collect();
+    stroke_polylines(img, &segments, 1.0, color);
 }
 
 /// The three entries of `items` a face refers to, `None` if an index is out of range.

@@ -1,10 +1,10 @@
-//! Exact-coverage triangle rasterization and anti-aliased line coverage.
+//! Exact-coverage triangle rasterization: the project's own, since fields need every pixel's
+//! barycentric weights and a mesh needs each pixel centre owned by exactly one face, which
+//! general 2D renderers (tiny-skia, plotters) do not give.
 //!
 //! Triangles are snapped to a 1/256-pixel grid and tested at pixel centres with integer
 //! edge functions, so the two triangles sharing an edge compute exactly opposite values
 //! along it and a fixed tie rule gives every pixel centre on the edge to exactly one of them.
-
-use crate::image::{mix, Image, Rgb};
 
 /// Sub-pixel steps per pixel of the snapping grid.
 const SUB: i64 = 256;
@@ -128,88 +128,6 @@ fn sub(a: [i64; 2], b: [i64; 2]) -> [i64; 2] {
 
 fn cross(a: [i64; 2], b: [i64; 2]) -> i64 {
     a[0] * b[1] - a[1] * b[0]
-}
-
-/// Per-pixel ink coverage in `[0, 1]`, accumulated by maximum so that overlapping strokes
-/// (polyline joins, the two copies of a shared edge) do not darken where they meet.
-pub(crate) struct Coverage {
-    width: usize,
-    height: usize,
-    alpha: Vec<f32>,
-}
-
-impl Coverage {
-    pub(crate) fn new(width: usize, height: usize) -> Self {
-        Coverage {
-            width,
-            height,
-            alpha: vec![0.0; width * height],
-        }
-    }
-
-    /// Adds a stroke of width `2 * half_width` pixels around the segment `p`–`q` (continuous
-    /// pixel coordinates) with round caps; each pixel's coverage is a box-filtered estimate
-    /// from its centre's distance to the segment. Non-finite ends add nothing.
-    pub(crate) fn add_segment(&mut self, p: [f64; 2], q: [f64; 2], half_width: f64) {
-        if !(p.iter().chain(&q).all(|c| c.is_finite()) && half_width > 0.0) {
-            return;
-        }
-        // Walk the major axis so the work is proportional to the visible length times the
-        // width, whatever the slope.
-        let x_major = (q[0] - p[0]).abs() >= (q[1] - p[1]).abs();
-        let (major, minor) = if x_major { (0, 1) } else { (1, 0) };
-        let limits = [self.width, self.height];
-        let reach = half_width + 1.0;
-        let (lo, hi) = (
-            p[major].min(q[major]) - reach,
-            p[major].max(q[major]) + reach,
-        );
-        let first = lo.floor().max(0.0) as usize;
-        let last = (hi.ceil().min(limits[major] as f64) as usize).min(limits[major]);
-        let d = [q[0] - p[0], q[1] - p[1]];
-        // A thick stroke crosses a column over reach / cos(angle) <= reach * sqrt(2) pixels.
-        let span = reach * std::f64::consts::SQRT_2;
-        for i in first..last {
-            let c = i as f64 + 0.5;
-            let t = if d[major] != 0.0 {
-                ((c - p[major]) / d[major]).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let centre = p[minor] + t * d[minor];
-            let j0 = (centre - span).floor().max(0.0) as usize;
-            let j1 = ((centre + span).ceil().max(0.0) as usize).min(limits[minor]);
-            for j in j0..j1 {
-                let mut pixel = [0.0; 2];
-                pixel[major] = c;
-                pixel[minor] = j as f64 + 0.5;
-                let ink = (half_width + 0.5 - distance_to_segment(pixel, p, q)).clamp(0.0, 1.0);
-                let (x, y) = if x_major { (i, j) } else { (j, i) };
-                let a = &mut self.alpha[y * self.width + x];
-                *a = a.max(ink as f32);
-            }
-        }
-    }
-
-    /// Blends `color` into `img` by the accumulated coverage.
-    pub(crate) fn apply(&self, img: &mut Image, color: Rgb) {
-        for (pixel, &a) in img.pixels.iter_mut().zip(&self.alpha) {
-            if a > 0.0 {
-                *pixel = mix(*pixel, color, a as f64);
-            }
-        }
-    }
-}
-
-fn distance_to_segment(x: [f64; 2], p: [f64; 2], q: [f64; 2]) -> f64 {
-    let d = [q[0] - p[0], q[1] - p[1]];
-    let len2 = d[0] * d[0] + d[1] * d[1];
-    let t = if len2 > 0.0 {
-        (((x[0] - p[0]) * d[0] + (x[1] - p[1]) * d[1]) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    ((x[0] - p[0] - t * d[0]).powi(2) + (x[1] - p[1] - t * d[1]).powi(2)).sqrt()
 }
 
 #[cfg(test)]

@@ -196,19 +196,21 @@ fn text_draws_inside_its_box_only() {
 
 #[test]
 fn every_required_character_has_a_glyph() {
-    let blank_box = {
-        let mut img = Image::new(5, 9, WHITE);
-        img.draw_text(0, 0, "\u{1}", BLACK, 1);
+    let draw = |text: &str| {
+        let (w, h) = text_size(text, 1);
+        let mut img = Image::new(w.max(1), h.max(1), WHITE);
+        img.draw_text(0, 0, text, BLACK, 1);
         img
     };
+    let blank_box = draw("\u{1}");
     for c in ('A'..='Z')
         .chain('a'..='z')
         .chain('0'..='9')
         .chain(".,:;-+=()/%|_#<>²μ".chars())
     {
-        let mut img = Image::new(5, 9, WHITE);
-        img.draw_text(0, 0, &c.to_string(), BLACK, 1);
-        assert!(img.pixels.contains(&BLACK), "{c:?} draws nothing");
+        let img = draw(&c.to_string());
+        // Antialiased glyphs of 12-pixel text: the stem of each reaches at least half ink.
+        assert!(img.pixels.iter().any(|p| p[0] < 128), "{c:?} draws nothing");
         assert_ne!(
             img, blank_box,
             "{c:?} falls back to the unknown-character box"
@@ -450,10 +452,13 @@ fn polyline_and_edges_ink_near_the_curve_only() {
     let mut img = Image::new(64, 64, WHITE);
     draw_edges(&mut img, &view, &triangles, &points, BLACK);
     // The diagonal runs through pixel centres x + y + 1 = 64 (view.to_pixel([0.5, 0.5]) is
-    // the corner (32, 32)): those pixels are fully inked.
+    // the corner (32, 32)): a 1-pixel band through a centre at 45° covers about 0.9 of the
+    // pixel (antialiased by area), and no more where both faces draw it.
     assert_eq!(view.to_pixel([0.5, 0.5]), [32.0, 32.0]);
-    assert_eq!(img.get(31, 32), Some(BLACK));
-    assert_eq!(img.get(20, 43), Some(BLACK));
+    for (x, y) in [(31, 32), (20, 43)] {
+        let p = img.get(x, y).unwrap();
+        assert!(p[0] < 40 && p[0] == p[1], "({x}, {y}): {p:?}");
+    }
     let q = view.to_pixel([0.75, 0.25]);
     assert_eq!(img.get(q[0] as usize, q[1] as usize), Some(WHITE));
 }
