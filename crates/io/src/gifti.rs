@@ -775,11 +775,12 @@ fn intents(g: &Gifti) -> String {
     format!("arrays of intent {}", list.join(", "))
 }
 
-/// The GIFTI document for a surface, as [`crate::write_gifti_surface`] documents.
+/// The GIFTI document for a surface, as [`crate::write_gifti_surface_with_metadata`] documents.
 pub(crate) fn encode_surface(
     points: &[[f64; 3]],
     triangles: &[[usize; 3]],
     arrays: &[DataArray],
+    metadata: &[(&str, &str)],
 ) -> Problem<Vec<u8>> {
     let n = points.len();
     if n > i32::MAX as usize || triangles.len() > i32::MAX as usize {
@@ -801,7 +802,7 @@ pub(crate) fn encode_surface(
 
     let coords: Vec<f32> = points.iter().flatten().map(|&c| c as f32).collect();
     let ids: Vec<i32> = triangles.iter().flatten().map(|&i| i as i32).collect();
-    let mut xml = header(2 + arrays.len());
+    let mut xml = header(2 + arrays.len(), metadata);
     let identity = "<CoordinateSystemTransformMatrix>\n\
          <DataSpace><![CDATA[NIFTI_XFORM_UNKNOWN]]></DataSpace>\n\
          <TransformedSpace><![CDATA[NIFTI_XFORM_UNKNOWN]]></TransformedSpace>\n\
@@ -813,12 +814,16 @@ pub(crate) fn encode_surface(
     let coord_bytes: Vec<u8> = coords.iter().flat_map(|v| v.to_le_bytes()).collect();
     // Workbench shows a surface whose points all have z = 0 as a flat map.
     let flat = !points.is_empty() && points.iter().all(|p| p[2] == 0.0);
+    let mut pointset_meta = metadata.to_vec();
+    if flat && !metadata.iter().any(|(k, _)| *k == "GeometricType") {
+        pointset_meta.push(("GeometricType", "Flat"));
+    }
     push_array(
         &mut xml,
         POINTSET,
         "NIFTI_TYPE_FLOAT32",
         &[n, 3],
-        flat.then_some(("GeometricType", "Flat")),
+        &pointset_meta,
         identity,
         &coord_bytes,
     )?;
@@ -828,7 +833,7 @@ pub(crate) fn encode_surface(
         TRIANGLE,
         "NIFTI_TYPE_INT32",
         &[triangles.len(), 3],
-        None,
+        &[],
         "",
         &id_bytes,
     )?;
@@ -838,27 +843,50 @@ pub(crate) fn encode_surface(
 }
 
 /// A GIFTI file holding only per-vertex data arrays (`.func.gii`, `.shape.gii`) of `n`
-/// vertices; checks as [`encode_surface`] does.
-pub(crate) fn encode_data(arrays: &[DataArray], n: usize) -> Problem<Vec<u8>> {
+/// vertices, `metadata` the file's; checks as [`encode_surface`] does.
+pub(crate) fn encode_data(
+    arrays: &[DataArray],
+    n: usize,
+    metadata: &[(&str, &str)],
+) -> Problem<Vec<u8>> {
     if arrays.is_empty() {
         return Err("no data array to write".into());
     }
     check_point_arrays(arrays, n)?;
-    let mut xml = header(arrays.len());
+    let mut xml = header(arrays.len(), metadata);
     push_data_arrays(&mut xml, arrays, n)?;
     xml.push_str("</GIFTI>\n");
     Ok(xml.into_bytes())
 }
 
-fn header(arrays: usize) -> String {
+fn header(arrays: usize, metadata: &[(&str, &str)]) -> String {
     let mut xml = String::from(
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
          <!DOCTYPE GIFTI SYSTEM \"http://www.nitrc.org/frs/download.php/115/gifti.dtd\">\n",
     );
     xml.push_str(&format!(
-        "<GIFTI Version=\"1.0\" NumberOfDataArrays=\"{arrays}\">\n<MetaData/>\n<LabelTable/>\n"
+        "<GIFTI Version=\"1.0\" NumberOfDataArrays=\"{arrays}\">\n"
     ));
+    push_metadata(&mut xml, metadata);
+    xml.push_str("<LabelTable/>\n");
     xml
+}
+
+/// A `<MetaData>` element of `entries` (`<MetaData/>` when there are none).
+fn push_metadata(xml: &mut String, entries: &[(&str, &str)]) {
+    if entries.is_empty() {
+        xml.push_str("<MetaData/>\n");
+        return;
+    }
+    xml.push_str("<MetaData>\n");
+    for (key, value) in entries {
+        xml.push_str(&format!(
+            "<MD>\n<Name>{}</Name>\n<Value>{}</Value>\n</MD>\n",
+            quick_xml::escape::escape(*key),
+            quick_xml::escape::escape(*value)
+        ));
+    }
+    xml.push_str("</MetaData>\n");
 }
 
 /// Each array as FLOAT32, `NIFTI_INTENT_SHAPE` (N) for one component, `NIFTI_INTENT_NONE`
@@ -880,7 +908,7 @@ fn push_data_arrays(xml: &mut String, arrays: &[DataArray], n: usize) -> Problem
             intent,
             "NIFTI_TYPE_FLOAT32",
             &dims,
-            Some(("Name", &a.name)),
+            &[("Name", &a.name)],
             "",
             &bytes,
         )?;
@@ -911,7 +939,7 @@ fn push_array(
     intent: &str,
     data_type: &str,
     dims: &[usize],
-    meta: Option<(&str, &str)>,
+    meta: &[(&str, &str)],
     extra: &str,
     little_endian_bytes: &[u8],
 ) -> Problem<()> {
@@ -928,14 +956,7 @@ fn push_array(
          ExternalFileOffset=\"0\">\n",
     );
     xml.push_str(&attrs);
-    match meta {
-        Some((key, value)) => xml.push_str(&format!(
-            "<MetaData>\n<MD>\n<Name>{}</Name>\n<Value>{}</Value>\n</MD>\n</MetaData>\n",
-            quick_xml::escape::escape(key),
-            quick_xml::escape::escape(value)
-        )),
-        None => xml.push_str("<MetaData/>\n"),
-    }
+    push_metadata(xml, meta);
     xml.push_str(extra);
     let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
     z.write_all(little_endian_bytes)

@@ -51,9 +51,10 @@ pub use atomic::write_atomic;
 pub use error::IoError;
 pub use freesurfer::{read_label, Label};
 pub use inspect::{inspect_file, ArrayInfo, FileInfo};
-pub use mesh_data::{DataArray, MeshData};
+pub use mesh_data::{DataArray, MeshData, StringArray, ValueType};
 pub use surface::{
-    read_surface, read_vertex_data, write_curv, write_gifti_data, write_gifti_surface,
+    read_surface, read_vertex_data, write_curv, write_gifti_data, write_gifti_data_with_metadata,
+    write_gifti_surface, write_gifti_surface_with_metadata,
 };
 
 use format::Format;
@@ -95,18 +96,30 @@ pub fn read_mesh(path: &Path) -> Result<MeshData, IoError> {
 /// * `.vtp`: XML PolyData, version 1.0, inline base64 binary, little-endian, uncompressed.
 /// * `.vtk`: legacy VTK 4.2 POLYDATA, big-endian binary.
 ///
-/// Points and values are written as `f64`, ids as 64-bit (XML) or 32-bit (legacy) integers.
+/// Points are written as `f64`, values as `f64` or, for [`ValueType::Int32`] arrays, `i32`;
+/// ids as 64-bit (XML) or 32-bit (legacy) integers.
 /// Point arrays with 1 component are Scalars, with 3 components Vectors, the one named by
 /// [`MeshData::tcoords`] is TCoords; ParaView lists all by name. Since VTK numbers line cells
-/// before triangles, cell arrays hold NaN for each line, then the triangles' values (reading
-/// the file back drops the lines' part again).
+/// before triangles, a cell array of the triangles' values gets NaN (-1 if Int32) for each
+/// line first (reading the file back drops the lines' part again); one with a tuple per line
+/// and triangle is written as it is.
 ///
 /// The mesh is checked first, and nothing is written if a check fails: finite points, ids in
 /// range, lines of 2+ points, array lengths, unique names, a `tcoords` array of 2 or 3
 /// components, and for `.vtk` array names without spaces.
 pub fn write_mesh(path: &Path, mesh: &MeshData) -> Result<(), IoError> {
+    write_mesh_with_field_data(path, mesh, &[])
+}
+
+/// [`write_mesh`], with `field` as the dataset's field data (`<FieldData>`: string arrays,
+/// such as the names of the curves a `curve_id` cell array numbers); `.vtp` only.
+pub fn write_mesh_with_field_data(
+    path: &Path,
+    mesh: &MeshData,
+    field: &[StringArray],
+) -> Result<(), IoError> {
     let fail = |problem: String| IoError::new(path, problem);
     let format = Format::from_path(path).map_err(fail)?;
-    let bytes = vtk_write::encode(mesh, format).map_err(fail)?;
+    let bytes = vtk_write::encode(mesh, field, format).map_err(fail)?;
     write_atomic(path, &bytes)
 }

@@ -17,14 +17,17 @@ pub struct MeshData {
     pub lines: Vec<Vec<usize>>,
     /// Arrays with one tuple per point (`len() == points.len()`).
     pub point_data: Vec<DataArray>,
-    /// Arrays with one tuple per triangle (`len() == triangles.len()`); lines carry no cell data here.
+    /// Arrays with one tuple per triangle (`len() == triangles.len()`; the lines then get NaN,
+    /// or -1 in an Int32 array, when written), or one per cell in VTK's order, the lines
+    /// first (`len() == lines.len() + triangles.len()`; only written, readers keep the
+    /// triangles' tuples).
     pub cell_data: Vec<DataArray>,
     /// Name of the point array (2 or 3 components) that is the texture-coordinate (TCoords)
     /// attribute: written as such, and set on read when the file marks one.
     pub tcoords: Option<String>,
 }
 
-/// A named array of `f64` tuples, stored row-major: tuple `i` is
+/// A named array of tuples, stored row-major as `f64`: tuple `i` is
 /// `values[i * components .. (i + 1) * components]`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct DataArray {
@@ -34,6 +37,26 @@ pub struct DataArray {
     pub components: usize,
     /// All tuples back to back; `values.len()` is a multiple of `components`.
     pub values: Vec<f64>,
+    /// The type the VTK writers store the values as (readers give `Float64`).
+    pub value_type: ValueType,
+}
+
+/// How a [`DataArray`]'s values are stored in a VTK file.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum ValueType {
+    /// `Float64`: exact for every value.
+    #[default]
+    Float64,
+    /// `Int32`: ids and labels, which ParaView then colours as categories.
+    Int32,
+}
+
+/// A named list of strings: VTK field data of a whole dataset (a `vtkStringArray`), such as
+/// the names that a cell array of ids refers to.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StringArray {
+    pub name: String,
+    pub values: Vec<String>,
 }
 
 impl MeshData {
@@ -66,7 +89,7 @@ impl MeshData {
             check_ids("line", l, line, n_points)?;
         }
         check_arrays("point", &self.point_data, n_points)?;
-        check_arrays("cell", &self.cell_data, self.triangles.len())?;
+        check_cell_arrays(&self.cell_data, self.lines.len(), self.triangles.len())?;
         self.check_tcoords()
     }
 
@@ -95,6 +118,15 @@ impl DataArray {
             name: name.into(),
             components,
             values,
+            value_type: ValueType::Float64,
+        }
+    }
+
+    /// An array of integers (ids, labels) written as `Int32`; see [`DataArray::new`].
+    pub fn int32(name: impl Into<String>, components: usize, values: &[i32]) -> Self {
+        DataArray {
+            value_type: ValueType::Int32,
+            ..DataArray::new(name, components, values.iter().map(|&v| v as f64).collect())
         }
     }
 
@@ -153,6 +185,22 @@ pub(crate) fn check_arrays(kind: &str, arrays: &[DataArray], n: usize) -> Proble
         check_array_length(kind, a, n)?;
         if arrays[..i].iter().any(|b| b.name == a.name) {
             return Err(format!("two {kind} arrays are named '{}'", a.name));
+        }
+    }
+    Ok(())
+}
+
+/// Cell arrays hold a tuple per triangle, or per line and triangle; names are unique.
+fn check_cell_arrays(arrays: &[DataArray], lines: usize, triangles: usize) -> Problem<()> {
+    for a in arrays {
+        if a.components > 0 && a.values.len() == a.components * (lines + triangles) {
+            continue;
+        }
+        check_array_length("cell", a, triangles)?;
+    }
+    for (i, a) in arrays.iter().enumerate() {
+        if arrays[..i].iter().any(|b| b.name == a.name) {
+            return Err(format!("two cell arrays are named '{}'", a.name));
         }
     }
     Ok(())

@@ -247,7 +247,21 @@ pub fn write_gifti_surface(
     triangles: &[[usize; 3]],
     arrays: &[DataArray],
 ) -> Result<(), IoError> {
-    let xml = gifti::encode_surface(points, triangles, arrays)
+    write_gifti_surface_with_metadata(path, points, triangles, arrays, &[])
+}
+
+/// [`write_gifti_surface`] with `metadata` (such as `("AnatomicalStructurePrimary",
+/// "CortexLeft")`, which Workbench needs to place a surface) in the file's and the point
+/// set's `<MetaData>`; a flat surface's point set also gets `GeometricType` `Flat` unless
+/// `metadata` names a `GeometricType`.
+pub fn write_gifti_surface_with_metadata(
+    path: &Path,
+    points: &[[f64; 3]],
+    triangles: &[[usize; 3]],
+    arrays: &[DataArray],
+    metadata: &[(&str, &str)],
+) -> Result<(), IoError> {
+    let xml = gifti::encode_surface(points, triangles, arrays, metadata)
         .map_err(|problem| IoError::new(path, problem))?;
     write_gifti_bytes(path, xml)
 }
@@ -256,7 +270,19 @@ pub fn write_gifti_surface(
 /// `.shape.gii`; `.gz` gzips it): each array FLOAT32 (NaN allowed), named by its `Name`
 /// metadata, as [`write_gifti_surface`] writes its arrays. Nothing is written on failure.
 pub fn write_gifti_data(path: &Path, arrays: &[DataArray], count: usize) -> Result<(), IoError> {
-    let xml = gifti::encode_data(arrays, count).map_err(|problem| IoError::new(path, problem))?;
+    write_gifti_data_with_metadata(path, arrays, count, &[])
+}
+
+/// [`write_gifti_data`] with `metadata` in the file's `<MetaData>` (Workbench reads
+/// `AnatomicalStructurePrimary` there).
+pub fn write_gifti_data_with_metadata(
+    path: &Path,
+    arrays: &[DataArray],
+    count: usize,
+    metadata: &[(&str, &str)],
+) -> Result<(), IoError> {
+    let xml = gifti::encode_data(arrays, count, metadata)
+        .map_err(|problem| IoError::new(path, problem))?;
     write_gifti_bytes(path, xml)
 }
 

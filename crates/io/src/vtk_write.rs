@@ -1,5 +1,6 @@
 //! [`MeshData`] → vtkio's model → bytes of a `.vtp` (XML, inline base64, uncompressed) or a
-//! `.vtk` (legacy, big-endian binary), all coordinates and values as `f64`.
+//! `.vtk` (legacy, big-endian binary), coordinates as `f64`, values as `f64` or `i32`; and
+//! string field data, which vtkio cannot model, spliced into the `.vtp` text.
 //!
 //! Compression is never used: vtkio 0.6.3's compressed output is not in VTK's block format,
 //! and vtkio itself cannot read it back.
@@ -12,11 +13,13 @@ use vtkio::model::{
 use crate::error::Problem;
 use crate::format::Format;
 use crate::panic_guard::catch_vtkio_panic;
-use crate::{DataArray, MeshData};
+use crate::{DataArray, MeshData, StringArray, ValueType};
 
-/// The file content for `mesh` in `format`, after checking the mesh can be written faithfully.
-pub(crate) fn encode(mesh: &MeshData, format: Format) -> Problem<Vec<u8>> {
+/// The file content for `mesh` with dataset field data `field` in `format`, after checking
+/// the mesh can be written faithfully.
+pub(crate) fn encode(mesh: &MeshData, field: &[StringArray], format: Format) -> Problem<Vec<u8>> {
     mesh.validate()?;
+    check_integers(mesh)?;
     let legacy = match format {
         Format::Legacy => true,
         Format::XmlPolyData => false,
@@ -25,6 +28,7 @@ pub(crate) fn encode(mesh: &MeshData, format: Format) -> Problem<Vec<u8>> {
         }
     };
     check_names(mesh, legacy)?;
+    check_field(field, legacy)?;
     let vtk = to_model(mesh, legacy);
     let mut out = Vec::new();
     let written = catch_vtkio_panic("encoding the mesh", || {
@@ -35,7 +39,68 @@ pub(crate) fn encode(mesh: &MeshData, format: Format) -> Problem<Vec<u8>> {
         }
     })?;
     written.map_err(|e| format!("vtkio could not encode the mesh: {e}"))?;
-    Ok(out)
+    if field.is_empty() {
+        return Ok(out);
+    }
+    splice_field_data(out, field)
+}
+
+/// Int32 arrays hold integers in range (NaN has no Int32 value).
+fn check_integers(mesh: &MeshData) -> Problem<()> {
+    let arrays = mesh.point_data.iter().map(|a| ("point", a));
+    for (kind, a) in arrays.chain(mesh.cell_data.iter().map(|a| ("cell", a))) {
+        let bad = |v: f64| v.fract() != 0.0 || !(i32::MIN as f64..=i32::MAX as f64).contains(&v);
+        if a.value_type == ValueType::Int32 {
+            if let Some(v) = a.values.iter().find(|&&v| bad(v)) {
+                return Err(format!("{kind} array '{}' is Int32 but holds {v}", a.name));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn check_field(field: &[StringArray], legacy: bool) -> Problem<()> {
+    if legacy && !field.is_empty() {
+        return Err("string field data is written to .vtp files only".into());
+    }
+    for (i, a) in field.iter().enumerate() {
+        if field[..i].iter().any(|b| b.name == a.name) {
+            return Err(format!("two field arrays are named '{}'", a.name));
+        }
+        let controls = |t: &str| t.chars().any(|c| c.is_control());
+        if controls(&a.name) || a.values.iter().any(|v| controls(v)) {
+            return Err(format!("field array '{}' has a control character", a.name));
+        }
+    }
+    Ok(())
+}
+
+/// `xml` with a `<FieldData>` of `field` as the first child of `<PolyData>`, where VTK's
+/// format puts it. VTK's ascii form of a string array: each string's bytes as integers, each
+/// string ended by a 0.
+fn splice_field_data(xml: Vec<u8>, field: &[StringArray]) -> Problem<Vec<u8>> {
+    let text = String::from_utf8(xml).map_err(|_| "vtkio wrote a non-UTF-8 .vtp")?;
+    let at = text
+        .find("<PolyData>")
+        .map(|i| i + "<PolyData>".len())
+        .ok_or("vtkio wrote a .vtp without a <PolyData> element")?;
+    let mut block = String::from("\n<FieldData>\n");
+    for a in field {
+        let codes: Vec<String> = a
+            .values
+            .iter()
+            .flat_map(|v| v.bytes().chain([0]))
+            .map(|b| b.to_string())
+            .collect();
+        block.push_str(&format!(
+            "<DataArray type=\"String\" Name=\"{}\" NumberOfTuples=\"{}\" format=\"ascii\">\n{}\n</DataArray>\n",
+            quick_xml::escape::escape(&a.name),
+            a.values.len(),
+            codes.join(" ")
+        ));
+    }
+    block.push_str("</FieldData>");
+    Ok([&text[..at], &block, &text[at..]].concat().into_bytes())
 }
 
 /// Legacy headers are whitespace-separated words, so names there must be one word.
@@ -132,19 +197,34 @@ fn point_attributes(mesh: &MeshData, legacy: bool) -> Vec<Attribute> {
     let arrays = mesh
         .point_data
         .iter()
-        .map(|a| (a, a.values.clone(), is_tcoords(a)));
+        .map(|a| (a, buffer(a, a.values.clone()), is_tcoords(a)));
     attributes(arrays, legacy)
 }
 
-/// VTK orders cells verts, lines, polys: line cells come first and get NaN, since the mesh's
-/// cell data describes triangles only.
+/// VTK orders cells verts, lines, polys: an array of the triangles' values gets NaN (or -1)
+/// for each line cell first.
 fn cell_attributes(mesh: &MeshData, legacy: bool) -> Vec<Attribute> {
     let arrays = mesh.cell_data.iter().map(|a| {
-        let mut values = vec![f64::NAN; mesh.lines.len() * a.components];
+        let mut values = Vec::with_capacity(a.values.len());
+        if a.len() == mesh.triangles.len() {
+            let fill = match a.value_type {
+                ValueType::Float64 => f64::NAN,
+                ValueType::Int32 => -1.0,
+            };
+            values.resize(mesh.lines.len() * a.components, fill);
+        }
         values.extend_from_slice(&a.values);
-        (a, values, false)
+        (a, buffer(a, values), false)
     });
     attributes(arrays, legacy)
+}
+
+/// `values` in `a`'s stored type (Int32 values were checked to be integers in range).
+fn buffer(a: &DataArray, values: Vec<f64>) -> IOBuffer {
+    match a.value_type {
+        ValueType::Float64 => IOBuffer::F64(values),
+        ValueType::Int32 => IOBuffer::I32(values.into_iter().map(|v| v as i32).collect()),
+    }
 }
 
 /// 1-component arrays become Scalars, 3-component ones Vectors and the tcoords array TCoords;
@@ -153,7 +233,7 @@ fn cell_attributes(mesh: &MeshData, legacy: bool) -> Vec<Attribute> {
 /// first such array only, and every other array goes into a FIELD of its own (always read),
 /// so the arrays keep their order.
 fn attributes<'a>(
-    arrays: impl Iterator<Item = (&'a DataArray, Vec<f64>, bool)>,
+    arrays: impl Iterator<Item = (&'a DataArray, IOBuffer, bool)>,
     legacy: bool,
 ) -> Vec<Attribute> {
     let mut out = Vec::new();
@@ -185,7 +265,7 @@ fn attributes<'a>(
         out.push(Attribute::DataArray(VtkArray {
             name: a.name.clone(),
             elem,
-            data: IOBuffer::F64(values),
+            data: values,
         }));
     }
     out
