@@ -11,6 +11,27 @@ pub enum Colormap {
     Gray,
     /// Moreland's diverging blue → light gray → red, for signed quantities centred on 0.
     CoolWarm,
+    /// White → black (matplotlib's Greys): larger is darker, as sulcal depth is drawn.
+    Greys,
+}
+
+/// Matplotlib's tab10: ten colours told apart at a glance, for categories (curves, regions).
+const TAB10: [Rgb; 10] = [
+    [31, 119, 180],
+    [255, 127, 14],
+    [44, 160, 44],
+    [214, 39, 40],
+    [148, 103, 189],
+    [140, 86, 75],
+    [227, 119, 194],
+    [127, 127, 127],
+    [188, 189, 34],
+    [23, 190, 207],
+];
+
+/// The colour of category `i` (tab10, repeating after ten).
+pub fn category_color(i: usize) -> Rgb {
+    TAB10[i % TAB10.len()]
 }
 
 /// Samples of matplotlib's viridis at t = 0, 0.1, …, 1.
@@ -48,6 +69,10 @@ impl Colormap {
                 [g, g, g]
             }
             Colormap::CoolWarm => piecewise(&COOL_WARM, t),
+            Colormap::Greys => {
+                let g = ((1.0 - t) * 255.0).round() as u8;
+                [g, g, g]
+            }
         }
     }
 

@@ -100,6 +100,29 @@ impl Image {
     }
 }
 
+impl Image {
+    /// [`Image::draw_text`] on a box of `background` blended in at 80 %, one pixel wider all
+    /// round: a label that stays legible over a coloured map.
+    pub fn draw_label(
+        &mut self,
+        x: usize,
+        y: usize,
+        text: &str,
+        color: Rgb,
+        background: Rgb,
+        scale: usize,
+    ) {
+        let (w, h) = text_size(text, scale);
+        let (x0, y0) = (x.saturating_sub(2), y.saturating_sub(1));
+        for row in y0..(y + h + 1).min(self.height) {
+            for col in x0..(x + w + 2).min(self.width) {
+                self.blend(col, row, background, 0.8);
+            }
+        }
+        self.draw_text(x, y, text, color, scale);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

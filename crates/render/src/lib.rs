@@ -50,7 +50,7 @@ mod texture;
 mod view;
 
 pub use colorbar::{colorbar, format_tick};
-pub use colormap::Colormap;
+pub use colormap::{category_color, Colormap};
 pub use font::{text_size, GLYPH_HEIGHT, GLYPH_WIDTH};
 pub use image::{hstack, mix, titled, vstack, Image, Rgb, BLACK, WHITE};
 pub use plane::{
@@ -59,6 +59,6 @@ pub use plane::{
 };
 pub use plot::{loglog_plot, Series};
 pub use raster::rasterize_triangle;
-pub use surface::{render_textured_surface, Camera};
+pub use surface::{render_surface, render_textured_surface, Camera, SurfaceImage};
 pub use texture::{checker_texture, RasterTexture, TEXTURE_DARK, TEXTURE_LIGHT};
 pub use view::View2;

@@ -69,18 +69,108 @@ pub fn render_textured_surface(
     texture: &dyn Fn(f64, f64) -> Rgb,
     camera: Camera,
 ) -> Image {
+    let shade = |face: usize, w: [f64; 3]| {
+        let Some(t) = corners(uv, &triangles[face]) else {
+            return None;
+        };
+        let u = w[0] * t[0][0] + w[1] * t[1][0] + w[2] * t[2][0];
+        let v = w[0] * t[0][1] + w[1] * t[1][1] + w[2] * t[2][1];
+        Some(texture(u, v))
+    };
+    render_surface(width, height, positions, triangles, &shade, camera).image
+}
+
+/// A render of a 3D surface by [`render_surface`], with what is needed to draw on it: where a
+/// 3D point lands and whether it is in sight.
+#[derive(Clone, Debug)]
+pub struct SurfaceImage {
+    pub image: Image,
+    axes: [[f64; 3]; 3],
+    centre: [f64; 2],
+    scale: f64,
+    depth: Vec<f64>,
+    /// Depth tolerance of [`SurfaceImage::visible`]: 0.5 % of the mesh's extent.
+    tolerance: f64,
+}
+
+impl SurfaceImage {
+    /// Continuous pixel coordinates of the 3D point `p`.
+    pub fn to_pixel(&self, p: [f64; 3]) -> [f64; 2] {
+        let (cx, cy) = (
+            0.5 * self.image.width as f64,
+            0.5 * self.image.height as f64,
+        );
+        [
+            cx + (dot(self.axes[0], p) - self.centre[0]) * self.scale,
+            cy - (dot(self.axes[1], p) - self.centre[1]) * self.scale,
+        ]
+    }
+
+    /// Whether the 3D point `p` (on or near the surface) is in sight: inside the image and
+    /// not behind the surface drawn at its pixel.
+    pub fn visible(&self, p: [f64; 3]) -> bool {
+        let [x, y] = self.to_pixel(p);
+        if !(x >= 0.0 && y >= 0.0) || x >= self.image.width as f64 || y >= self.image.height as f64
+        {
+            return false;
+        }
+        let k = y as usize * self.image.width + x as usize;
+        dot(self.axes[2], p) <= self.depth[k] + self.tolerance
+    }
+
+    /// Draws the polyline through the 3D points `points` where it is in sight, `width_px`
+    /// wide: hidden stretches are left out.
+    pub fn draw_polyline(&mut self, points: &[[f64; 3]], color: Rgb, width_px: f64) {
+        let pixels: Vec<[f64; 2]> = points
+            .iter()
+            .map(|&p| {
+                if self.visible(p) {
+                    self.to_pixel(p)
+                } else {
+                    [f64::NAN; 2]
+                }
+            })
+            .collect();
+        crate::stroke::stroke_polylines(&mut self.image, &[pixels], width_px, color);
+    }
+}
+
+/// Renders a triangle mesh into a new `width × height` image on white, each pixel coloured
+/// by `shade(face, weights)` (`weights` barycentric in the face's corner order; `None` leaves
+/// the pixel white), with the projection, z-buffer and lighting of
+/// [`render_textured_surface`].
+///
+/// ```
+/// use bhf_render::{render_surface, Camera};
+/// let positions = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+/// let plan = Camera { azimuth_deg: -90.0, elevation_deg: 90.0 };
+/// let red = |_face: usize, _w: [f64; 3]| Some([200, 0, 0]);
+/// let mut view = render_surface(64, 64, &positions, &[[0, 1, 2]], &red, plan);
+/// assert!(view.visible([0.2, 0.2, 0.0]));
+/// view.draw_polyline(&[[0.1, 0.1, 0.0], [0.5, 0.1, 0.0]], [0, 0, 0], 2.0);
+/// ```
+pub fn render_surface(
+    width: usize,
+    height: usize,
+    positions: &[[f64; 3]],
+    triangles: &[[usize; 3]],
+    shade: &dyn Fn(usize, [f64; 3]) -> Option<Rgb>,
+    camera: Camera,
+) -> SurfaceImage {
     let mut img = Image::new(width, height, WHITE);
     let axes = camera.axes();
     let screen: Vec<[f64; 3]> = positions.iter().map(|&p| axes.map(|a| dot(a, p))).collect();
-    let to_pixel = fit_projection(&screen, positions, &axes, width, height);
+    let (centre, scale, extent) = fit_projection(&screen, positions, &axes, width, height);
+    let to_pixel = |p: [f64; 2]| {
+        [
+            0.5 * width as f64 + (p[0] - centre[0]) * scale,
+            0.5 * height as f64 - (p[1] - centre[1]) * scale,
+        ]
+    };
     let normals = vertex_normals(positions, triangles);
     let mut depth = vec![f64::INFINITY; width * height];
-    for tri in triangles {
-        let (Some(s), Some(t), Some(n)) = (
-            corners(&screen, tri),
-            corners(uv, tri),
-            corners(&normals, tri),
-        ) else {
+    for (face, tri) in triangles.iter().enumerate() {
+        let (Some(s), Some(n)) = (corners(&screen, tri), corners(&normals, tri)) else {
             continue;
         };
         let face_normal = corners(positions, tri).map_or([0.0; 3], triangle_normal);
@@ -92,25 +182,32 @@ pub fn render_textured_surface(
                 return;
             }
             depth[k] = z;
-            let u = w[0] * t[0][0] + w[1] * t[1][0] + w[2] * t[2][0];
-            let v = w[0] * t[0][1] + w[1] * t[1][1] + w[2] * t[2][1];
             let normal = blend3(n, w, face_normal);
             let light = AMBIENT + (1.0 - AMBIENT) * dot(normal, axes[2]).abs();
-            img.pixels[k] = texture(u, v).map(|c| (c as f64 * light).round() as u8);
+            if let Some(color) = shade(face, w) {
+                img.pixels[k] = color.map(|c| (c as f64 * light).round() as u8);
+            }
         });
     }
-    img
+    SurfaceImage {
+        image: img,
+        axes,
+        centre,
+        scale,
+        depth,
+        tolerance: 0.005 * extent,
+    }
 }
 
-/// The map from screen-plane coordinates to pixel coordinates that centres the projected
-/// bounding-box centre and fits every finite projected vertex.
+/// The screen-plane point shown at the image centre (the projected bounding-box centre), the
+/// pixels per unit that fit every finite projected vertex, and the bounding box's diagonal.
 fn fit_projection(
     screen: &[[f64; 3]],
     positions: &[[f64; 3]],
     axes: &[[f64; 3]; 3],
     width: usize,
     height: usize,
-) -> impl Fn([f64; 2]) -> [f64; 2] {
+) -> ([f64; 2], f64, f64) {
     let finite = |p: &&[f64; 3]| p.iter().all(|c| c.is_finite());
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
@@ -132,13 +229,12 @@ fn fit_projection(
         (usable * width as f64 / (2.0 * half_x)).min(usable * height as f64 / (2.0 * half_y));
     // A single point or an empty mesh has no extent: any finite scale will do.
     let scale = if scale.is_finite() { scale } else { 1.0 };
-    let (cx, cy) = (0.5 * width as f64, 0.5 * height as f64);
-    move |p| {
-        [
-            cx + (p[0] - centre[0]) * scale,
-            cy - (p[1] - centre[1]) * scale,
-        ]
-    }
+    let diagonal = dot(sub(hi, lo), sub(hi, lo)).sqrt();
+    (
+        centre,
+        scale,
+        if diagonal.is_finite() { diagonal } else { 0.0 },
+    )
 }
 
 /// Area-weighted vertex normals (unit, or zero for vertices with no non-degenerate face).
