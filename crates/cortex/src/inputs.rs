@@ -30,6 +30,8 @@ pub struct Inputs {
     /// set's `centre` and `axis`), if given.
     pub anchors: Option<[usize; 2]>,
     pub subdivision: Subdivision,
+    /// Which hemisphere, when the config or the subject says.
+    pub hemi: Option<Hemi>,
     /// The white surface's path, as shown in messages.
     pub surface: String,
     /// SHA-256 of the config text and of every input file's bytes, in a fixed order.
@@ -121,6 +123,7 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
         curves,
         anchors,
         subdivision,
+        hemi: files.hemi,
         surface: shown(&files.white),
         digest: digest.finalize().into(),
     })

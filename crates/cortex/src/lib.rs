@@ -23,6 +23,7 @@ mod job;
 mod landmark_set;
 mod outputs;
 mod prepare;
+mod qa;
 mod registration;
 mod resample;
 mod run;

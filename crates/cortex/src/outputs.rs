@@ -1,144 +1,297 @@
-//! The main job's files: the map on the surface and on the disk (VTK, GIFTI), the curves and
-//! their targets, a figure, and the summary.
+//! The main job's files: the map on the surface and on the disk (VTK), the curves and their
+//! targets in the disk and on the surface (VTK), the map on the full hemisphere (GIFTI), two
+//! figures, and the summary.
 
-use crate::assemble::Outcome;
+use crate::assemble::{Distortion, Outcome};
 use crate::inputs::shown;
+use crate::job::Hemi;
 use crate::prepare::Prepared;
+use crate::qa::{flat_figure, qa_figure};
 use anyhow::{Context, Result};
-use bhf_io::{DataArray, MeshData};
-use bhf_mesh::{differentials, C64};
-use bhf_render::{draw_polyline, draw_scalar_field, titled, Colormap, Image, View2, BLACK, WHITE};
+use bhf_io::{DataArray, MeshData, StringArray};
+use bhf_mesh::{differentials, Differential, C64};
 use std::path::Path;
 
 /// The files [`write_outputs`] writes into the output folder, the summary last.
-pub const OUTPUTS: [&str; 6] = [
+pub const OUTPUTS: [&str; 9] = [
     "surface.vtp",
     "flat.vtp",
     "landmarks.vtp",
-    "flat.gii",
+    "landmarks_3d.vtp",
+    "flat.surf.gii",
+    "flat.func.gii",
     "flat.png",
+    "qa.png",
     "summary.json",
 ];
 
 /// Writes every output but the summary into `dir`; returns the paths of all of them.
-pub fn write_outputs(dir: &Path, prepared: &Prepared, outcome: &Outcome) -> Result<Vec<String>> {
+pub fn write_outputs(
+    dir: &Path,
+    prepared: &Prepared,
+    outcome: &Outcome,
+    distortion: &Distortion,
+) -> Result<Vec<String>> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("{}: cannot create the output folder", shown(dir)))?;
     let map = &outcome.map;
     let mesh = prepared.mesh()?;
     let d = differentials(&mesh, map);
-    let subproblem: Vec<f64> = outcome
-        .subproblem
-        .iter()
-        .map(|s| s.map_or(-1.0, |id| id as f64))
-        .collect();
-    let mut landmark = vec![-1.0; map.len()];
-    for (c, curve) in prepared.curves.iter().enumerate() {
-        for &v in &curve.vertices {
-            landmark[v] = c as f64;
-        }
-    }
-    let uv_flat: Vec<f64> = map.iter().flat_map(|z| [z.re, z.im]).collect();
-    let flattening: Vec<f64> = prepared.uv.iter().flatten().copied().collect();
-    let point_data = vec![
-        DataArray::new("uv", 2, uv_flat),
-        DataArray::new("flattening", 2, flattening),
-        DataArray::new("subproblem", 1, subproblem),
-        DataArray::new("landmark", 1, landmark),
-        DataArray::new("sulc", 1, prepared.sulc.clone()),
-        DataArray::new(
-            "surface_vertex",
-            1,
-            prepared.original.iter().map(|&v| v as f64).collect(),
-        ),
-    ];
-    let cell_data = vec![
-        DataArray::new("abs_mu", 1, d.iter().map(|x| x.mu().norm()).collect()),
-        DataArray::new("jacobian", 1, d.iter().map(|x| x.jacobian()).collect()),
-    ];
+    let fields = Fields::new(prepared, outcome, &d, mesh.face_areas());
     let display = prepared
         .surface(prepared.display)
         .context("the display surface")?;
     let surface = MeshData {
         points: display.to_vec(),
         triangles: prepared.faces.clone(),
-        point_data: point_data.clone(),
-        cell_data: cell_data.clone(),
-        tcoords: Some("uv".into()),
+        point_data: fields.point_data(prepared, map),
+        cell_data: fields.cell_data(&d),
+        tcoords: Some("tcoords".into()),
         ..Default::default()
     };
     bhf_io::write_mesh(&dir.join("surface.vtp"), &surface)?;
-    let flat_points: Vec<[f64; 3]> = map.iter().map(|z| [z.re, z.im, 0.0]).collect();
     let flat = MeshData {
-        points: flat_points.clone(),
-        point_data,
-        cell_data,
-        tcoords: Some("uv".into()),
-        ..surface.clone()
+        points: map.iter().map(|z| [z.re, z.im, 0.0]).collect(),
+        ..surface
     };
     bhf_io::write_mesh(&dir.join("flat.vtp"), &flat)?;
-    bhf_io::write_gifti_surface(
-        &dir.join("flat.gii"),
-        &flat_points,
-        &prepared.faces,
-        &[DataArray::new("sulc", 1, prepared.sulc.clone())],
+    let names = [StringArray {
+        name: "curve_names".into(),
+        values: prepared.curves.iter().map(|c| c.name.clone()).collect(),
+    }];
+    bhf_io::write_mesh_with_field_data(
+        &dir.join("landmarks.vtp"),
+        &flat_landmarks(prepared, map),
+        &names,
     )?;
-    bhf_io::write_mesh(&dir.join("landmarks.vtp"), &landmarks(prepared, map))?;
-    bhf_io::write_atomic(&dir.join("flat.png"), &figure(prepared, map).to_png())?;
+    bhf_io::write_mesh_with_field_data(
+        &dir.join("landmarks_3d.vtp"),
+        &surface_landmarks(prepared, display),
+        &names,
+    )?;
+    write_full_surface(dir, prepared, map, &fields)?;
+    bhf_io::write_atomic(&dir.join("flat.png"), &flat_figure(prepared, map).to_png())?;
+    let qa = qa_figure(
+        prepared,
+        outcome,
+        distortion,
+        &fields.abs_mu,
+        &fields.log_area,
+    );
+    bhf_io::write_atomic(&dir.join("qa.png"), &qa.to_png())?;
     Ok(OUTPUTS.iter().map(|f| shown(&dir.join(f))).collect())
 }
 
-/// The curves where the map sends them, and their targets, as polylines of the flat domain.
-fn landmarks(prepared: &Prepared, map: &[C64]) -> MeshData {
-    let mut points = Vec::new();
-    let mut lines = Vec::new();
-    let mut kind = Vec::new();
-    for curve in &prepared.curves {
+/// The per-vertex and per-face quantities every output shares.
+struct Fields {
+    /// Subproblem region of each vertex and curve of each curve vertex, -1 for none.
+    subproblem: Vec<i32>,
+    landmark: Vec<i32>,
+    abs_mu: Vec<f64>,
+    /// ln of the face's area ratio over the whole map's (0 where the map keeps relative area).
+    log_area: Vec<f64>,
+}
+
+impl Fields {
+    fn new(prepared: &Prepared, outcome: &Outcome, d: &[Differential], areas: &[f64]) -> Self {
+        let subproblem = outcome
+            .subproblem
+            .iter()
+            .map(|s| s.map_or(-1, |id| id as i32))
+            .collect();
+        let mut landmark = vec![-1; outcome.map.len()];
+        for (c, curve) in prepared.curves.iter().enumerate() {
+            for &v in &curve.vertices {
+                landmark[v] = c as i32;
+            }
+        }
+        Fields {
+            subproblem,
+            landmark,
+            abs_mu: d.iter().map(|x| x.mu().norm()).collect(),
+            log_area: log_area_ratios(d, areas),
+        }
+    }
+
+    /// The README's conventions: `f` the map's values, `uv` the disk coordinates and
+    /// `tcoords` the same in [0, 1]² (what VTK textures expect), ids as Int32.
+    fn point_data(&self, prepared: &Prepared, map: &[C64]) -> Vec<DataArray> {
+        let flat = |f: &dyn Fn(&C64) -> [f64; 2]| map.iter().flat_map(f).collect::<Vec<f64>>();
+        let surface_vertex: Vec<i32> = prepared.original.iter().map(|&v| v as i32).collect();
+        vec![
+            DataArray::new("f", 3, map.iter().flat_map(|z| [z.re, z.im, 0.0]).collect()),
+            DataArray::new("uv", 2, flat(&|z| [z.re, z.im])),
+            DataArray::new(
+                "tcoords",
+                2,
+                flat(&|z| [0.5 * (z.re + 1.0), 0.5 * (z.im + 1.0)]),
+            ),
+            DataArray::new(
+                "flattening",
+                2,
+                prepared.uv.iter().flatten().copied().collect(),
+            ),
+            DataArray::int32("subproblem", 1, &self.subproblem),
+            DataArray::int32("landmark", 1, &self.landmark),
+            DataArray::new("sulc", 1, prepared.sulc.clone()),
+            DataArray::int32("surface_vertex", 1, &surface_vertex),
+        ]
+    }
+
+    fn cell_data(&self, d: &[Differential]) -> Vec<DataArray> {
+        vec![
+            DataArray::new(
+                "mu",
+                2,
+                d.iter().flat_map(|x| [x.mu().re, x.mu().im]).collect(),
+            ),
+            DataArray::new("abs_mu", 1, self.abs_mu.clone()),
+            DataArray::new("jacobian", 1, d.iter().map(|x| x.jacobian()).collect()),
+            DataArray::new("log_area_ratio", 1, self.log_area.clone()),
+        ]
+    }
+}
+
+/// ln(J / (disk area / surface area)) per face: the area distortion the summary's
+/// `mean_abs_log_area_ratio` averages.
+fn log_area_ratios(d: &[Differential], areas: &[f64]) -> Vec<f64> {
+    let source: f64 = areas.iter().sum();
+    let image: f64 = areas.iter().zip(d).map(|(a, x)| a * x.jacobian()).sum();
+    d.iter()
+        .map(|x| (x.jacobian() * source / image).ln())
+        .collect()
+}
+
+/// The curves where the map sends them and their targets, as polylines of the disk: cell
+/// arrays `curve_id` (index into the `curve_names` field data) and `is_target`.
+fn flat_landmarks(prepared: &Prepared, map: &[C64]) -> MeshData {
+    let lines = prepared.curves.iter().flat_map(|curve| {
         let placed: Vec<[f64; 3]> = curve
             .vertices
             .iter()
             .map(|&v| [map[v].re, map[v].im, 0.0])
             .collect();
-        let targets: Vec<[f64; 3]> = curve.targets.iter().map(|&[x, y]| [x, y, 0.0]).collect();
-        for (line, is_target) in [(placed, 0.0), (targets, 1.0)] {
-            let start = points.len();
-            points.extend(line.iter().copied());
-            kind.extend(std::iter::repeat_n(is_target, line.len()));
-            lines.push((start..points.len()).collect());
-        }
-    }
-    MeshData {
-        points,
-        lines,
-        point_data: vec![DataArray::new("is_target", 1, kind)],
-        ..Default::default()
-    }
+        let targets = curve.targets.iter().map(|&[x, y]| [x, y, 0.0]).collect();
+        [(placed, 0), (targets, 1)]
+    });
+    polylines(lines)
 }
 
-/// The flat map coloured by sulcal depth, each curve (black) and its target (yellow).
-fn figure(prepared: &Prepared, map: &[C64]) -> Image {
-    let points: Vec<[f64; 2]> = map.iter().map(|z| [z.re, z.im]).collect();
-    let view = View2::fit(&points, 900, 900, 0.02);
-    let mut img = Image::new(900, 900, WHITE);
-    draw_scalar_field(
-        &mut img,
-        &view,
-        &prepared.faces,
-        &points,
-        &prepared.sulc,
-        [-1.5, 1.5],
-        Colormap::CoolWarm,
-    );
-    for curve in &prepared.curves {
-        draw_polyline(&mut img, &view, &curve.targets, [255, 220, 0], 4.0);
-        let c: Vec<[f64; 2]> = curve.vertices.iter().map(|&v| points[v]).collect();
-        draw_polyline(&mut img, &view, &c, BLACK, 1.5);
+/// Each curve on the display surface (where it lies on the brain), one polyline per curve.
+fn surface_landmarks(prepared: &Prepared, display: &[[f64; 3]]) -> MeshData {
+    let lines = prepared
+        .curves
+        .iter()
+        .map(|curve| (curve.vertices.iter().map(|&v| display[v]).collect(), 0));
+    let mut mesh = polylines(lines);
+    mesh.cell_data.retain(|a| a.name == "curve_id");
+    mesh
+}
+
+/// Polylines given two per curve (or one, in order), each with its `is_target` flag; the
+/// curve of line `k` is `k / lines_per_curve`.
+fn polylines(lines: impl Iterator<Item = (Vec<[f64; 3]>, i32)>) -> MeshData {
+    let lines: Vec<_> = lines.collect();
+    let per_curve = if lines.iter().any(|(_, t)| *t == 1) {
+        2
+    } else {
+        1
+    };
+    let mut mesh = MeshData::default();
+    let (mut curve_id, mut is_target) = (Vec::new(), Vec::new());
+    for (k, (points, target)) in lines.into_iter().enumerate() {
+        let start = mesh.points.len();
+        mesh.points.extend(points);
+        mesh.lines.push((start..mesh.points.len()).collect());
+        curve_id.push((k / per_curve) as i32);
+        is_target.push(target);
     }
-    titled(
-        &img,
-        "flat map, sulcal depth (red deep); landmark curves (black) on their targets (yellow)",
-        BLACK,
-        WHITE,
-        2,
-    )
+    mesh.cell_data = vec![
+        DataArray::int32("curve_id", 1, &curve_id),
+        DataArray::int32("is_target", 1, &is_target),
+    ];
+    mesh
+}
+
+/// `flat.surf.gii` and `flat.func.gii` on every vertex of the surface the job ran on, so they
+/// overlay on the subject's own surfaces: the cut's vertices sit on the rim at the angle of
+/// their nearest kept vertex, with no triangle, and get NaN (`u`, `v`, `abs_mu`) or -1 (ids).
+fn write_full_surface(dir: &Path, prepared: &Prepared, map: &[C64], fields: &Fields) -> Result<()> {
+    let n = prepared.surface_vertices;
+    let mut points = vec![[0.0; 3]; n];
+    for (i, &v) in prepared.original.iter().enumerate() {
+        points[v] = [map[i].re, map[i].im, 0.0];
+    }
+    for &[v, nearest] in &prepared.dropped {
+        let z = map[nearest];
+        let rim = if z.norm() > 0.0 {
+            z / z.norm()
+        } else {
+            C64::new(1.0, 0.0)
+        };
+        points[v] = [rim.re, rim.im, 0.0];
+    }
+    let faces: Vec<[usize; 3]> = prepared
+        .faces
+        .iter()
+        .map(|t| t.map(|i| prepared.original[i]))
+        .collect();
+    let structure = prepared.hemi.map(|h| match h {
+        Hemi::Lh => "CortexLeft",
+        Hemi::Rh => "CortexRight",
+    });
+    let mut metadata = vec![("GeometricType", "Flat")];
+    metadata.extend(structure.map(|s| ("AnatomicalStructurePrimary", s)));
+    bhf_io::write_gifti_surface_with_metadata(
+        &dir.join("flat.surf.gii"),
+        &points,
+        &faces,
+        &[],
+        &metadata,
+    )?;
+    let on_surface = |values: &dyn Fn(usize) -> f64, missing: f64| -> Vec<f64> {
+        let mut full = vec![missing; n];
+        for (i, &v) in prepared.original.iter().enumerate() {
+            full[v] = values(i);
+        }
+        full
+    };
+    let vertex_abs_mu = vertex_average(&prepared.faces, &fields.abs_mu, map.len());
+    let arrays = vec![
+        DataArray::new("u", 1, on_surface(&|i| map[i].re, f64::NAN)),
+        DataArray::new("v", 1, on_surface(&|i| map[i].im, f64::NAN)),
+        DataArray::new(
+            "subproblem",
+            1,
+            on_surface(&|i| fields.subproblem[i] as f64, -1.0),
+        ),
+        DataArray::new(
+            "landmark",
+            1,
+            on_surface(&|i| fields.landmark[i] as f64, -1.0),
+        ),
+        DataArray::new("abs_mu", 1, on_surface(&|i| vertex_abs_mu[i], f64::NAN)),
+    ];
+    let file_meta: Vec<(&str, &str)> = structure
+        .map(|s| ("AnatomicalStructurePrimary", s))
+        .into_iter()
+        .collect();
+    bhf_io::write_gifti_data_with_metadata(&dir.join("flat.func.gii"), &arrays, n, &file_meta)?;
+    Ok(())
+}
+
+/// The mean of each vertex's faces' values.
+fn vertex_average(faces: &[[usize; 3]], values: &[f64], vertices: usize) -> Vec<f64> {
+    let mut sum = vec![0.0; vertices];
+    let mut count = vec![0usize; vertices];
+    for (t, &x) in faces.iter().zip(values) {
+        for &v in t {
+            sum[v] += x;
+            count[v] += 1;
+        }
+    }
+    sum.iter()
+        .zip(&count)
+        .map(|(&s, &c)| if c > 0 { s / c as f64 } else { f64::NAN })
+        .collect()
 }

@@ -3,7 +3,7 @@
 //! subproblems; the result is plain data (what assembly needs) and one unit per subproblem.
 
 use crate::inputs::{shown, CurveInput, Inputs};
-use crate::job::{CortexJob, CurveTarget, Mode, SurfaceKind};
+use crate::job::{CortexJob, CurveTarget, Hemi, Mode, SurfaceKind};
 use crate::subdivision::Subdivision;
 use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
@@ -13,6 +13,8 @@ use bhf_landmarks::{
 };
 use bhf_mesh::{TriMesh, C64};
 use bhf_stitch::{plan, Plan, Subproblem, Unit};
+use rstar::primitives::GeomWithData;
+use rstar::RTree;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -33,6 +35,10 @@ pub struct Prepared {
     pub trimmed: TrimmedFaces,
     /// Surface id of every patch vertex.
     pub original: Vec<usize>,
+    /// Each surface vertex the cut dropped (medial wall, trimmed faces), with the patch vertex
+    /// nearest to it on the flattened surface: where the full-surface outputs place it.
+    pub dropped: Vec<[usize; 2]>,
+    pub hemi: Option<Hemi>,
     pub faces: Vec<[usize; 3]>,
     /// Positions of the patch vertices on each surface given.
     pub surfaces: Vec<(SurfaceKind, Vec<[f64; 3]>)>,
@@ -251,6 +257,8 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
             .map(|(k, p)| (*k, patch.original.iter().map(|&v| p[v]).collect()))
             .collect(),
         original: patch.original.clone(),
+        dropped: dropped_vertices(positions, &patch.original),
+        hemi: inputs.hemi,
         uv: flat.uv.iter().map(|z| [z.re, z.im]).collect(),
         flattening: FlatteningReport {
             floored_boundary_vertices: flat.repair.floored_boundary_vertices,
@@ -265,6 +273,25 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
         stages,
     };
     Ok((prepared, units))
+}
+
+/// Each vertex of `positions` not in `kept`, with the index in `kept` of the kept vertex
+/// nearest to it.
+fn dropped_vertices(positions: &[[f64; 3]], kept: &[usize]) -> Vec<[usize; 2]> {
+    let mut is_kept = vec![false; positions.len()];
+    for &v in kept {
+        is_kept[v] = true;
+    }
+    let tree: RTree<GeomWithData<[f64; 3], usize>> = RTree::bulk_load(
+        kept.iter()
+            .enumerate()
+            .map(|(i, &v)| GeomWithData::new(positions[v], i))
+            .collect(),
+    );
+    (0..positions.len())
+        .filter(|&v| !is_kept[v])
+        .filter_map(|v| tree.nearest_neighbor(positions[v]).map(|n| [v, n.data]))
+        .collect()
 }
 
 /// The disk: cut on the input surface (where the medial wall and the slivers the cut would

@@ -63,7 +63,7 @@ fn finish_keeping(
     let assemble = lap(&mut clock);
     let distortion = measure(prepared, &outcome);
     let measured = lap(&mut clock);
-    let outputs = write_outputs(output_dir, prepared, &outcome)?;
+    let outputs = write_outputs(output_dir, prepared, &outcome, &distortion)?;
     let stages = vec![
         ("solve".to_string(), solve),
         ("assemble".to_string(), assemble),

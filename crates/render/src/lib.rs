@@ -54,8 +54,8 @@ pub use colormap::{category_color, Colormap};
 pub use font::{text_size, GLYPH_HEIGHT, GLYPH_WIDTH};
 pub use image::{hstack, mix, titled, vstack, Image, Rgb, BLACK, WHITE};
 pub use plane::{
-    draw_checker_map, draw_edges, draw_face_field, draw_polyline, draw_scalar_field, CHECKER_DARK,
-    CHECKER_LIGHT, FLIP_RED, TINT_STRENGTH,
+    draw_checker_map, draw_edges, draw_face_field, draw_polyline, draw_scalar_field, draw_segments,
+    CHECKER_DARK, CHECKER_LIGHT, FLIP_RED, TINT_STRENGTH,
 };
 pub use plot::{loglog_plot, Series};
 pub use raster::rasterize_triangle;

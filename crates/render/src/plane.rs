@@ -164,6 +164,22 @@ pub fn draw_polyline(
     stroke_polylines(img, &[pixels], width_px, color);
 }
 
+/// Draws each segment `[p, q]` (plane coordinates) as one antialiased stroke `width_px`
+/// wide with round caps: an outline made of mesh edges, say, in one pass.
+pub fn draw_segments(
+    img: &mut Image,
+    view: &View2,
+    segments: &[[[f64; 2]; 2]],
+    color: Rgb,
+    width_px: f64,
+) {
+    let paths: Vec<Vec<[f64; 2]>> = segments
+        .iter()
+        .map(|s| s.iter().map(|&p| view.to_pixel(p)).collect())
+        .collect();
+    stroke_polylines(img, &paths, width_px, color);
+}
+
 /// Draws every edge of the mesh once as a thin (1 pixel) anti-aliased line: a wireframe.
 ///
 /// Inputs: `triangles` F×3; `points` V×2. Edges with an out-of-range index are skipped.

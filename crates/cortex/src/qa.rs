@@ -1,0 +1,642 @@
+//! The main job's figures: `flat.png` (the flat map and its curves, simple) and `qa.png`, the
+//! page a reader checks a subject by: the flat map with names, regions, cut and orientation;
+//! the distortion (|μ|, area); each curve before and after matching; the curves on the brain
+//! in lateral and medial views; the summary's key figures.
+
+use crate::assemble::{Distortion, Outcome};
+use crate::job::{Hemi, SurfaceKind};
+use crate::prepare::Prepared;
+use bhf_mesh::C64;
+use bhf_render::{
+    category_color, colorbar, draw_face_field, draw_polyline, draw_scalar_field, draw_segments,
+    hstack, mix, render_surface, text_size, titled, vstack, Camera, Colormap, Image, Rgb, View2,
+    BLACK, WHITE,
+};
+use std::collections::BTreeMap;
+
+/// Side of each map panel, pixels.
+const PANEL: usize = 560;
+const BAR_WIDTH: usize = 120;
+const GAP: usize = 16;
+/// Outline of the subproblem regions on the flat map.
+const REGION_INK: Rgb = [255, 200, 0];
+/// The inner side of the surface, seen through the hole of the medial wall.
+const INSIDE: Rgb = [75, 75, 85];
+/// Light tints of the regions on the 3D views (the curves keep the strong category colours).
+const REGION_TINTS: [Rgb; 4] = [
+    [255, 214, 90],
+    [120, 200, 255],
+    [255, 150, 190],
+    [150, 235, 150],
+];
+
+/// The flat map coloured by sulcal depth, each curve (black) on its target (yellow).
+pub fn flat_figure(prepared: &Prepared, map: &[C64]) -> Image {
+    let points = plane(map);
+    let view = View2::fit(&points, 900, 900, 0.02);
+    let mut img = Image::new(900, 900, WHITE);
+    let range = sulc_range(&prepared.sulc);
+    draw_scalar_field(
+        &mut img,
+        &view,
+        &prepared.faces,
+        &points,
+        &prepared.sulc,
+        range,
+        Colormap::CoolWarm,
+    );
+    for curve in &prepared.curves {
+        draw_polyline(&mut img, &view, &curve.targets, [255, 220, 0], 4.0);
+        let c: Vec<[f64; 2]> = curve.vertices.iter().map(|&v| points[v]).collect();
+        draw_polyline(&mut img, &view, &c, BLACK, 1.5);
+    }
+    let bar = colorbar(BAR_WIDTH, 900, range, Colormap::CoolWarm, "sulc");
+    titled(
+        &hstack(&[img, bar], GAP, WHITE),
+        "sulcal depth (red deep) on the disk; curves (black) on targets (yellow)",
+        BLACK,
+        WHITE,
+        2,
+    )
+}
+
+/// The QA page; `abs_mu` and `log_area` are the map's per-face |μ| and log area ratio.
+pub fn qa_figure(
+    prepared: &Prepared,
+    outcome: &Outcome,
+    distortion: &Distortion,
+    abs_mu: &[f64],
+    log_area: &[f64],
+) -> Image {
+    let page = Page::new(prepared, outcome);
+    let top = hstack(
+        &[
+            page.sulc_panel(),
+            page.mu_panel(abs_mu),
+            page.area_panel(log_area),
+        ],
+        GAP,
+        WHITE,
+    );
+    let lateral = page.brain_panel(true);
+    let medial = page.brain_panel(false);
+    let bottom = hstack(&[page.before_after_panel(), lateral, medial], GAP, WHITE);
+    let figures = text_block(&key_figures(prepared, outcome, distortion), 2);
+    let body = vstack(&[top, bottom, figures], GAP, WHITE);
+    let hemi = match prepared.hemi {
+        Some(Hemi::Lh) => "left hemisphere",
+        Some(Hemi::Rh) => "right hemisphere",
+        None => "hemisphere (no `hemi` given)",
+    };
+    let title = format!(
+        "{}: landmark-matching map of the {hemi}, {} curves, {} subproblems",
+        prepared.output_dir,
+        prepared.curves.len(),
+        prepared.plan.subproblems.len()
+    );
+    let page = titled(&body, &title, BLACK, WHITE, 3);
+    pad(&page, GAP)
+}
+
+/// What every panel of the page shares.
+struct Page<'a> {
+    prepared: &'a Prepared,
+    points: Vec<[f64; 2]>,
+    /// Region (subproblem) of each face, if any.
+    face_region: Vec<Option<usize>>,
+    /// Each mesh edge with its one or two faces.
+    edges: Vec<([usize; 2], Vec<usize>)>,
+}
+
+impl<'a> Page<'a> {
+    fn new(prepared: &'a Prepared, outcome: &Outcome) -> Self {
+        let mut face_region = vec![None; prepared.faces.len()];
+        for s in &prepared.plan.subproblems {
+            for &f in &s.region_faces {
+                if let Some(slot) = face_region.get_mut(f) {
+                    *slot = Some(s.id);
+                }
+            }
+        }
+        let mut by_edge: BTreeMap<[usize; 2], Vec<usize>> = BTreeMap::new();
+        for (f, t) in prepared.faces.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                by_edge.entry([a.min(b), a.max(b)]).or_default().push(f);
+            }
+        }
+        Page {
+            prepared,
+            points: plane(&outcome.map),
+            face_region,
+            edges: by_edge.into_iter().collect(),
+        }
+    }
+
+    /// Segments of the edges `keep(faces of the edge)` selects, in the disk.
+    fn segments(&self, keep: impl Fn(&[usize]) -> bool) -> Vec<[[f64; 2]; 2]> {
+        self.edges
+            .iter()
+            .filter(|(_, faces)| keep(faces))
+            .map(|([a, b], _)| [self.points[*a], self.points[*b]])
+            .collect()
+    }
+
+    fn cut(&self) -> Vec<[[f64; 2]; 2]> {
+        self.segments(|faces| faces.len() == 1)
+    }
+
+    fn disk_view(&self) -> View2 {
+        View2::fit(&self.points, PANEL, PANEL, 0.05)
+    }
+
+    fn sulc_panel(&self) -> Image {
+        let p = self.prepared;
+        let view = self.disk_view();
+        let mut img = Image::new(PANEL, PANEL, WHITE);
+        let range = sulc_range(&p.sulc);
+        let (faces, points) = (&p.faces, &self.points);
+        draw_scalar_field(
+            &mut img,
+            &view,
+            faces,
+            points,
+            &p.sulc,
+            range,
+            Colormap::Greys,
+        );
+        for s in &p.plan.subproblems {
+            let outline = self.segments(|faces| {
+                let inside = faces.iter().filter(|&&f| self.face_region[f] == Some(s.id));
+                inside.count() == 1
+            });
+            draw_segments(&mut img, &view, &outline, REGION_INK, 2.5);
+        }
+        draw_segments(&mut img, &view, &self.cut(), BLACK, 2.5);
+        for (c, curve) in p.curves.iter().enumerate() {
+            let line: Vec<[f64; 2]> = curve.vertices.iter().map(|&v| points[v]).collect();
+            draw_polyline(&mut img, &view, &line, WHITE, 6.0);
+            draw_polyline(&mut img, &view, &line, category_color(c), 3.0);
+        }
+        for s in &p.plan.subproblems {
+            // Below the region, clear of the curves' names inside it.
+            let corners = s
+                .region_faces
+                .iter()
+                .flat_map(|&f| faces[f].map(|v| points[v]));
+            let lowest = corners.min_by(|a, b| a[1].total_cmp(&b[1]));
+            if let Some(low) = lowest {
+                let at = offset(view.to_pixel(low), 0.0, 12.0);
+                label_at(&mut img, at, &format!("region {}", s.id), [120, 90, 0]);
+            }
+        }
+        for (c, curve) in p.curves.iter().enumerate() {
+            let mid = points[curve.vertices[curve.vertices.len() / 2]];
+            label_at(
+                &mut img,
+                offset(view.to_pixel(mid), 0.0, -14.0),
+                &curve.name,
+                category_color(c),
+            );
+        }
+        self.orientation_marks(&mut img, &view);
+        let bar = colorbar(BAR_WIDTH, PANEL, range, Colormap::Greys, "sulc");
+        let panel = hstack(&[img, bar], 4, WHITE);
+        captioned(
+            &panel,
+            "flat map: sulcal depth",
+            "dark = deep; black: the cut (medial wall); yellow: subproblem regions;\n\
+             dots: the surface's most anterior/posterior (RAS y), dorsal/ventral (RAS z) vertices",
+        )
+    }
+
+    /// A dot and a word where the surface's extreme vertices along RAS y and z land.
+    fn orientation_marks(&self, img: &mut Image, view: &View2) {
+        let Some(surface) = self.prepared.surface(self.prepared.flattened) else {
+            return;
+        };
+        let extreme = |axis: usize, largest: bool| {
+            let key = |v: &usize| surface[*v][axis];
+            let order = |a: &usize, b: &usize| key(a).total_cmp(&key(b));
+            let all = 0..surface.len();
+            if largest {
+                all.max_by(order)
+            } else {
+                all.min_by(order)
+            }
+        };
+        let marks = [
+            (1, true, "anterior"),
+            (1, false, "posterior"),
+            (2, true, "dorsal"),
+            (2, false, "ventral"),
+        ];
+        for (axis, largest, word) in marks {
+            let Some(v) = extreme(axis, largest) else {
+                continue;
+            };
+            let p = view.to_pixel(self.points[v]);
+            let dot = [[self.points[v], self.points[v]]];
+            draw_segments(img, view, &dot, BLACK, 12.0);
+            draw_segments(img, view, &dot, [255, 60, 60], 8.0);
+            // The word goes outward from the disk's centre, so it stays off the map.
+            let centre = view.to_pixel([0.0, 0.0]);
+            let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
+            let len = dx.hypot(dy).max(1e-9);
+            let at = offset(p, 40.0 * dx / len, 26.0 * dy / len);
+            label_at(img, at, word, BLACK);
+        }
+    }
+
+    fn mu_panel(&self, abs_mu: &[f64]) -> Image {
+        let view = self.disk_view();
+        let mut img = Image::new(PANEL, PANEL, WHITE);
+        // The range holds 99 % of the faces, so the few worse ones stand out at its top colour.
+        let range = [0.0, round_up(percentile_abs(abs_mu, 0.99).max(0.05), 0.05)];
+        let (faces, points) = (&self.prepared.faces, &self.points);
+        draw_face_field(
+            &mut img,
+            &view,
+            faces,
+            points,
+            abs_mu,
+            range,
+            Colormap::Viridis,
+        );
+        draw_segments(&mut img, &view, &self.cut(), BLACK, 1.5);
+        if let Some(worst) = (0..abs_mu.len()).max_by(|&a, &b| abs_mu[a].total_cmp(&abs_mu[b])) {
+            let centre = mean(faces[worst].iter().map(|&v| points[v]));
+            let ring = circle(centre, 10.0 / view.scale());
+            draw_polyline(&mut img, &view, &ring, [255, 40, 40], 2.5);
+            let text = format!("max |μ| {:.3}", abs_mu[worst]);
+            label_at(
+                &mut img,
+                offset(view.to_pixel(centre), 0.0, -24.0),
+                &text,
+                [200, 0, 0],
+            );
+        }
+        let bar = colorbar(BAR_WIDTH, PANEL, range, Colormap::Viridis, "|μ|");
+        captioned(
+            &hstack(&[img, bar], 4, WHITE),
+            "angle distortion |μ| per face",
+            "map vs the flattened surface; 0: conformal; the top colour holds every face\n\
+             above the range (1 % of them); the red ring marks the face of largest |μ|",
+        )
+    }
+
+    fn area_panel(&self, log_area: &[f64]) -> Image {
+        let view = self.disk_view();
+        let mut img = Image::new(PANEL, PANEL, WHITE);
+        let r = percentile_abs(log_area, 0.99).max(0.1);
+        let range = [-round_up(r, 0.25), round_up(r, 0.25)];
+        let (faces, points) = (&self.prepared.faces, &self.points);
+        draw_face_field(
+            &mut img,
+            &view,
+            faces,
+            points,
+            log_area,
+            range,
+            Colormap::CoolWarm,
+        );
+        draw_segments(&mut img, &view, &self.cut(), BLACK, 1.5);
+        let bar = colorbar(BAR_WIDTH, PANEL, range, Colormap::CoolWarm, "ln ratio");
+        captioned(
+            &hstack(&[img, bar], 4, WHITE),
+            "area distortion per face",
+            "ln(disk area / surface area), over the whole map's ratio:\n\
+             red = enlarged on the disk, blue = shrunk",
+        )
+    }
+
+    /// Each curve after the conformal flattening (before matching), its target, and where
+    /// the map puts it.
+    fn before_after_panel(&self) -> Image {
+        let p = self.prepared;
+        let before =
+            |c: usize| -> Vec<[f64; 2]> { p.curves[c].vertices.iter().map(|&v| p.uv[v]).collect() };
+        let after = |c: usize| -> Vec<[f64; 2]> {
+            p.curves[c]
+                .vertices
+                .iter()
+                .map(|&v| self.points[v])
+                .collect()
+        };
+        let mut extent: Vec<[f64; 2]> = Vec::new();
+        for (c, curve) in p.curves.iter().enumerate() {
+            extent.extend(before(c));
+            extent.extend(curve.targets.iter().copied());
+        }
+        let view = View2::fit(&extent, PANEL + BAR_WIDTH, PANEL, 0.08);
+        let mut img = Image::new(PANEL + BAR_WIDTH, PANEL, WHITE);
+        draw_segments(&mut img, &view, &self.cut(), [160, 160, 160], 1.5);
+        for (c, curve) in p.curves.iter().enumerate() {
+            let color = category_color(c);
+            draw_polyline(&mut img, &view, &curve.targets, mix(color, WHITE, 0.6), 9.0);
+            draw_polyline(&mut img, &view, &before(c), color, 2.5);
+            draw_polyline(&mut img, &view, &after(c), BLACK, 1.2);
+            let b = before(c);
+            label_at(
+                &mut img,
+                offset(view.to_pixel(b[b.len() / 2]), 0.0, -16.0),
+                &curve.name,
+                color,
+            );
+        }
+        captioned(
+            &img,
+            "each curve before and after matching",
+            "coloured: after the conformal flattening; pale band: its target;\n\
+             black: after landmark matching (on the target); grey: the cut",
+        )
+    }
+
+    /// The display surface from the lateral (or medial) side, coloured by sulcal depth and
+    /// region, with the curves and their names.
+    fn brain_panel(&self, lateral: bool) -> Image {
+        let p = self.prepared;
+        // The inflated surface shows the fundi the curves follow, which pial folds hide.
+        let kind = [SurfaceKind::Inflated, p.display]
+            .into_iter()
+            .find(|&k| p.surface(k).is_some())
+            .unwrap_or(p.display);
+        let Some(surface) = p.surface(kind) else {
+            return Image::new(PANEL + BAR_WIDTH, PANEL, WHITE);
+        };
+        let outward = self.lateral_sign(surface);
+        let toward = if lateral { outward } else { -outward };
+        let camera = Camera {
+            azimuth_deg: if toward > 0.0 { 0.0 } else { 180.0 },
+            elevation_deg: 0.0,
+        };
+        // The cut leaves a hole where the medial wall was: through it the far side's inner
+        // face shows, drawn flat and without curves so it does not pass for cortex.
+        let forward = camera.axes()[2];
+        let facing: Vec<bool> = p
+            .faces
+            .iter()
+            .map(|t| dot(face_normal(surface, t), forward) < 0.0)
+            .collect();
+        let mut front_vertex = vec![false; surface.len()];
+        for (t, &f) in p.faces.iter().zip(&facing) {
+            for &v in t {
+                front_vertex[v] |= f;
+            }
+        }
+        let range = sulc_range(&p.sulc);
+        let vertex_color: Vec<Rgb> = p
+            .sulc
+            .iter()
+            .map(|&s| mix(Colormap::Greys.map(s, range), WHITE, 0.35))
+            .collect();
+        let shade = |f: usize, w: [f64; 3]| {
+            if !facing[f] {
+                return Some(INSIDE);
+            }
+            let t = p.faces[f];
+            let c = [0, 1, 2].map(|i| {
+                (0..3)
+                    .map(|k| w[k] * vertex_color[t[k]][i] as f64)
+                    .sum::<f64>()
+                    .round() as u8
+            });
+            Some(match self.face_region[f] {
+                Some(s) => mix(c, REGION_TINTS[s % REGION_TINTS.len()], 0.45),
+                None => c,
+            })
+        };
+        let mut view = render_surface(PANEL + BAR_WIDTH, PANEL, surface, &p.faces, &shade, camera);
+        for (c, curve) in p.curves.iter().enumerate() {
+            let line: Vec<[f64; 3]> = curve
+                .vertices
+                .iter()
+                .map(|&v| {
+                    if front_vertex[v] {
+                        surface[v]
+                    } else {
+                        [f64::NAN; 3]
+                    }
+                })
+                .collect();
+            view.draw_polyline(&line, WHITE, 6.0);
+            view.draw_polyline(&line, category_color(c), 3.5);
+        }
+        for (c, curve) in p.curves.iter().enumerate() {
+            let mid = curve.vertices.len() / 2;
+            // The visible vertex nearest the middle of the curve carries its name.
+            let shown = (0..curve.vertices.len())
+                .filter(|&k| {
+                    let v = curve.vertices[k];
+                    front_vertex[v] && view.visible(surface[v])
+                })
+                .min_by_key(|&k| k.abs_diff(mid));
+            if let Some(k) = shown {
+                let at = offset(view.to_pixel(surface[curve.vertices[k]]), 0.0, -16.0);
+                label_at(&mut view.image, at, &curve.name, category_color(c));
+            }
+        }
+        // Screen right is (-sin a, cos a, 0): +y (anterior) for azimuth 0.
+        let anterior_right = camera.azimuth_deg == 0.0;
+        let (left, right) = if anterior_right {
+            ("← posterior", "anterior →")
+        } else {
+            ("← anterior", "posterior →")
+        };
+        let mut img = view.image;
+        let h = img.height;
+        img.draw_text(8, h - 20, left, BLACK, 1);
+        let w = text_size(right, 1).0;
+        img.draw_text(img.width - w - 8, h - 20, right, BLACK, 1);
+        img.draw_text(8, 6, "dorsal ↑", BLACK, 1);
+        let side = if lateral { "lateral" } else { "medial" };
+        captioned(
+            &img,
+            &format!("{side} view ({} surface)", kind.name()),
+            "tints: subproblem regions (yellow 0, blue 1, pink 2, green 3); shading: sulcal\n\
+             depth (darker = deeper); dark grey: the far side seen through the cut medial wall",
+        )
+    }
+
+    /// +1 if the lateral side of the hemisphere faces +x, -1 if -x: the cut (around the
+    /// medial wall) lies on the medial side of the centroid.
+    fn lateral_sign(&self, surface: &[[f64; 3]]) -> f64 {
+        let cut: Vec<usize> = self.cut_vertices();
+        let mean_x = |vs: &mut dyn Iterator<Item = usize>| {
+            let (sum, n) = vs.fold((0.0, 0usize), |(s, n), v| (s + surface[v][0], n + 1));
+            sum / n.max(1) as f64
+        };
+        let all = mean_x(&mut (0..surface.len()));
+        let wall = mean_x(&mut cut.into_iter());
+        if all >= wall {
+            1.0
+        } else {
+            -1.0
+        }
+    }
+
+    fn cut_vertices(&self) -> Vec<usize> {
+        let mut vs: Vec<usize> = self
+            .edges
+            .iter()
+            .filter(|(_, f)| f.len() == 1)
+            .flat_map(|(e, _)| *e)
+            .collect();
+        vs.sort_unstable();
+        vs.dedup();
+        vs
+    }
+}
+
+/// The summary's key figures, a line each.
+fn key_figures(prepared: &Prepared, outcome: &Outcome, distortion: &Distortion) -> Vec<String> {
+    let against = prepared.flattened;
+    let find = |list: &[(SurfaceKind, bhf_mesh::MapQuality)]| {
+        list.iter().find(|(k, _)| *k == against).map(|(_, q)| *q)
+    };
+    let mut lines = vec![format!(
+        "vertices: {} on the disk of {} ({} in the medial wall); {} faces",
+        prepared.original.len(),
+        prepared.surface_vertices,
+        prepared.medial_wall_vertices,
+        prepared.faces.len()
+    )];
+    if let (Some(map), Some(flat)) = (find(&distortion.map), find(&distortion.flattening)) {
+        lines.push(format!(
+            "map vs {}: mean |μ| {:.4}, 90th percentile {:.4}, max {:.3}; mean |ln area ratio| {:.3}; \
+             min Jacobian / median {:.2e}; folded faces {}",
+            against.name(),
+            map.mean_abs_mu,
+            map.p90_abs_mu,
+            map.max_abs_mu,
+            map.mean_abs_log_area_ratio,
+            map.min_jacobian_ratio,
+            map.flipped_faces
+        ));
+        lines.push(format!(
+            "conformal flattening alone: mean |μ| {:.4}, max {:.3}; mean |ln area ratio| {:.3}",
+            flat.mean_abs_mu, flat.max_abs_mu, flat.mean_abs_log_area_ratio
+        ));
+    }
+    lines.push(format!(
+        "landmarks: largest distance of a curve vertex from its target {:.1e} (disk units, radius 1)",
+        outcome.landmark_max_error
+    ));
+    let curves: Vec<String> = prepared
+        .curves
+        .iter()
+        .map(|c| {
+            let moved = c
+                .vertices
+                .iter()
+                .zip(&c.targets)
+                .map(|(&v, t)| (prepared.uv[v][0] - t[0]).hypot(prepared.uv[v][1] - t[1]))
+                .fold(0.0, f64::max);
+            format!(
+                "{} ({} vertices, moved ≤ {:.3})",
+                c.name,
+                c.vertices.len(),
+                moved
+            )
+        })
+        .collect();
+    lines.push(format!("curves: {}", curves.join(", ")));
+    lines
+}
+
+/// The (unnormalized) normal of triangle `t`, outward for a surface oriented as FreeSurfer's.
+fn face_normal(p: &[[f64; 3]], t: &[usize; 3]) -> [f64; 3] {
+    let (a, b, c) = (p[t[0]], p[t[1]], p[t[2]]);
+    let (u, v) = (
+        [0, 1, 2].map(|i| b[i] - a[i]),
+        [0, 1, 2].map(|i| c[i] - a[i]),
+    );
+    [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn plane(map: &[C64]) -> Vec<[f64; 2]> {
+    map.iter().map(|z| [z.re, z.im]).collect()
+}
+
+/// A symmetric range holding 98 % of the values.
+fn sulc_range(sulc: &[f64]) -> [f64; 2] {
+    let r = round_up(percentile_abs(sulc, 0.98).max(0.1), 0.25);
+    [-r, r]
+}
+
+/// The `q` quantile of the finite values' magnitudes (0 if there are none).
+fn percentile_abs(values: &[f64], q: f64) -> f64 {
+    let mut a: Vec<f64> = values
+        .iter()
+        .filter(|x| x.is_finite())
+        .map(|x| x.abs())
+        .collect();
+    if a.is_empty() {
+        return 0.0;
+    }
+    a.sort_by(f64::total_cmp);
+    a[((a.len() - 1) as f64 * q) as usize]
+}
+
+fn round_up(x: f64, step: f64) -> f64 {
+    (x / step).ceil() * step
+}
+
+fn mean(points: impl Iterator<Item = [f64; 2]>) -> [f64; 2] {
+    let (s, n) = points.fold(([0.0, 0.0], 0usize), |(s, n), p| {
+        ([s[0] + p[0], s[1] + p[1]], n + 1)
+    });
+    [s[0] / n.max(1) as f64, s[1] / n.max(1) as f64]
+}
+
+fn offset(p: [f64; 2], dx: f64, dy: f64) -> [f64; 2] {
+    [p[0] + dx, p[1] + dy]
+}
+
+fn circle(centre: [f64; 2], radius: f64) -> Vec<[f64; 2]> {
+    (0..=48)
+        .map(|k| {
+            let a = k as f64 * std::f64::consts::TAU / 48.0;
+            [centre[0] + radius * a.cos(), centre[1] + radius * a.sin()]
+        })
+        .collect()
+}
+
+/// `text` centred at pixel `at` on a light box, kept inside the image.
+fn label_at(img: &mut Image, at: [f64; 2], text: &str, color: Rgb) {
+    let (w, h) = text_size(text, 1);
+    let x = (at[0] - 0.5 * w as f64).clamp(2.0, img.width.saturating_sub(w + 3) as f64);
+    let y = (at[1] - 0.5 * h as f64).clamp(2.0, img.height.saturating_sub(h + 2) as f64);
+    img.draw_label(x as usize, y as usize, text, color, WHITE, 1);
+}
+
+/// `panel` with a title above (scale 2) and a caption below (scale 1).
+fn captioned(panel: &Image, title: &str, caption: &str) -> Image {
+    let with_title = titled(panel, title, BLACK, WHITE, 2);
+    vstack(&[with_title, text_block_lines(caption, 1)], 4, WHITE)
+}
+
+fn text_block(lines: &[String], scale: usize) -> Image {
+    text_block_lines(&lines.join("\n"), scale)
+}
+
+fn text_block_lines(text: &str, scale: usize) -> Image {
+    let (w, h) = text_size(text, scale);
+    let mut img = Image::new(w + 8, h + 8, WHITE);
+    img.draw_text(4, 4, text, BLACK, scale);
+    img
+}
+
+fn pad(img: &Image, margin: usize) -> Image {
+    let mut out = Image::new(img.width + 2 * margin, img.height + 2 * margin, WHITE);
+    out.blit(img, margin, margin);
+    out
+}
