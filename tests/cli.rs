@@ -546,20 +546,42 @@ fn the_main_job_matches_every_landmark_without_folding_in_both_modes() {
             "{mode}"
         );
         mean_abs_mu.push(flattened["mean_abs_mu"].as_f64().unwrap());
-        for name in [
-            "surface.vtp",
-            "flat.vtp",
-            "landmarks.vtp",
-            "flat.gii",
-            "flat.png",
-            "summary.json",
-        ] {
+        for name in bhf_cortex::OUTPUTS {
             assert!(dir.path().join("out").join(name).exists(), "{mode}: {name}");
         }
         let surface = read_mesh(&dir.path().join("out/surface.vtp")).unwrap();
-        assert_eq!(surface.tcoords.as_deref(), Some("uv"));
-        let flat = bhf_io::read_surface(&dir.path().join("out/flat.gii")).unwrap();
+        assert_eq!(surface.tcoords.as_deref(), Some("tcoords"));
+        // The texture coordinates are the disk's, moved into [0, 1]².
+        let uv = surface.point_array("uv").unwrap();
+        let tcoords = surface.point_array("tcoords").unwrap();
+        for (d, t) in uv.values.iter().zip(&tcoords.values) {
+            assert!((0.5 * (d + 1.0) - t).abs() < 1e-15 && (0.0..=1.0).contains(t));
+        }
+        // The GIFTI files hold every vertex of the hemisphere (10,242), the cut's on the rim
+        // with no triangle and no value.
+        let flat = bhf_io::read_surface(&dir.path().join("out/flat.surf.gii")).unwrap();
+        assert_eq!(flat.points.len(), 10242);
         assert_eq!(flat.triangles.len(), surface.triangles.len());
+        let surface_vertex = surface.point_array("surface_vertex").unwrap();
+        let mut kept = vec![false; 10242];
+        for (i, &v) in surface_vertex.values.iter().enumerate() {
+            kept[v as usize] = true;
+            let [x, y, _] = flat.points[v as usize];
+            let d = uv.tuple(i);
+            assert!((x - d[0]).abs() < 1e-6 && (y - d[1]).abs() < 1e-6);
+        }
+        let data = bhf_io::read_vertex_data(&dir.path().join("out/flat.func.gii")).unwrap();
+        let names: Vec<&str> = data.iter().map(|a| a.name.as_str()).collect();
+        assert_eq!(names, ["u", "v", "subproblem", "landmark", "abs_mu"]);
+        for (v, p) in flat.points.iter().enumerate() {
+            if !kept[v] {
+                assert!(
+                    ((p[0].hypot(p[1])) - 1.0).abs() < 1e-6,
+                    "vertex {v} off the rim"
+                );
+                assert!(data[0].values[v].is_nan() && data[2].values[v] == -1.0);
+            }
+        }
     }
     // Stitching costs at most 0.005 of mean |mu| over solving all curves at once.
     assert!(
@@ -1274,7 +1296,14 @@ fn a_freesurfer_subject_and_its_gifti_files_give_the_same_map() {
         "",
     );
     bhf_ok(&["run", path_str(&gifti)]);
-    for f in ["flat.vtp", "surface.vtp", "landmarks.vtp", "flat.gii"] {
+    for f in [
+        "flat.vtp",
+        "surface.vtp",
+        "landmarks.vtp",
+        "landmarks_3d.vtp",
+        "flat.surf.gii",
+        "flat.func.gii",
+    ] {
         assert_eq!(
             std::fs::read(dir.path().join("freesurfer").join(f)).unwrap(),
             std::fs::read(dir.path().join("gifti").join(f)).unwrap(),

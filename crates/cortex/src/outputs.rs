@@ -162,17 +162,17 @@ fn log_area_ratios(d: &[Differential], areas: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The curves where the map sends them and their targets, as polylines of the disk: cell
-/// arrays `curve_id` (index into the `curve_names` field data) and `is_target`.
+/// The curves where the map sends them and their targets, as polylines of the disk: the cell
+/// array `curve_id` (index into the `curve_names` field data), the point array `is_target`.
 fn flat_landmarks(prepared: &Prepared, map: &[C64]) -> MeshData {
-    let lines = prepared.curves.iter().flat_map(|curve| {
+    let lines = prepared.curves.iter().enumerate().flat_map(|(c, curve)| {
         let placed: Vec<[f64; 3]> = curve
             .vertices
             .iter()
             .map(|&v| [map[v].re, map[v].im, 0.0])
             .collect();
         let targets = curve.targets.iter().map(|&[x, y]| [x, y, 0.0]).collect();
-        [(placed, 0), (targets, 1)]
+        [(c, placed, 0), (c, targets, 1)]
     });
     polylines(lines)
 }
@@ -182,34 +182,26 @@ fn surface_landmarks(prepared: &Prepared, display: &[[f64; 3]]) -> MeshData {
     let lines = prepared
         .curves
         .iter()
-        .map(|curve| (curve.vertices.iter().map(|&v| display[v]).collect(), 0));
+        .enumerate()
+        .map(|(c, curve)| (c, curve.vertices.iter().map(|&v| display[v]).collect(), 0));
     let mut mesh = polylines(lines);
-    mesh.cell_data.retain(|a| a.name == "curve_id");
+    mesh.point_data.clear();
     mesh
 }
 
-/// Polylines given two per curve (or one, in order), each with its `is_target` flag; the
-/// curve of line `k` is `k / lines_per_curve`.
-fn polylines(lines: impl Iterator<Item = (Vec<[f64; 3]>, i32)>) -> MeshData {
-    let lines: Vec<_> = lines.collect();
-    let per_curve = if lines.iter().any(|(_, t)| *t == 1) {
-        2
-    } else {
-        1
-    };
+/// One polyline per `(curve, points, is_target)`.
+fn polylines(lines: impl Iterator<Item = (usize, Vec<[f64; 3]>, i32)>) -> MeshData {
     let mut mesh = MeshData::default();
     let (mut curve_id, mut is_target) = (Vec::new(), Vec::new());
-    for (k, (points, target)) in lines.into_iter().enumerate() {
+    for (curve, points, target) in lines {
         let start = mesh.points.len();
+        is_target.extend(std::iter::repeat_n(target, points.len()));
         mesh.points.extend(points);
         mesh.lines.push((start..mesh.points.len()).collect());
-        curve_id.push((k / per_curve) as i32);
-        is_target.push(target);
+        curve_id.push(curve as i32);
     }
-    mesh.cell_data = vec![
-        DataArray::int32("curve_id", 1, &curve_id),
-        DataArray::int32("is_target", 1, &is_target),
-    ];
+    mesh.point_data = vec![DataArray::int32("is_target", 1, &is_target)];
+    mesh.cell_data = vec![DataArray::int32("curve_id", 1, &curve_id)];
     mesh
 }
 
