@@ -24,7 +24,8 @@ TEST = ROOT / "target" / "workflow-test"
 BHF = ROOT / "target" / "release" / "bhf"
 SNAKEMAKE = Path(os.environ.get("SNAKEMAKE", ROOT / "target" / "workflow-venv" / "bin" / "snakemake"))
 CONFIGS = ["configs/cortex_fsaverage5.toml", "configs/cortex_fsaverage5_right.toml"]
-OUTPUTS = ["surface.vtp", "flat.vtp", "landmarks.vtp", "flat.gii", "flat.png", "summary.json"]
+OUTPUTS = ["surface.vtp", "flat.vtp", "landmarks.vtp", "landmarks_3d.vtp", "flat.surf.gii", "flat.func.gii",
+           "flat.png", "qa.png", "summary.json"]
 SLURM = [
     "--profile", "workflows/profiles/slurm", "--cores", "2",
     "--slurm-status-command", "squeue",
