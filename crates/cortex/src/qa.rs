@@ -540,7 +540,11 @@ fn key_figures(prepared: &Prepared, outcome: &Outcome, distortion: &Distortion) 
             )
         })
         .collect();
-    lines.push(format!("curves: {}", curves.join(", ")));
+    // Three curves a line, so the block stays within the panels' width.
+    for (k, chunk) in curves.chunks(3).enumerate() {
+        let head = if k == 0 { "curves: " } else { "        " };
+        lines.push(format!("{head}{}", chunk.join(", ")));
+    }
     lines
 }
 
