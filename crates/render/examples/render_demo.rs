@@ -83,6 +83,26 @@ fn main() {
     };
     let (points, triangles) = grid(60);
 
+    // A log-log plot of two costs.
+    let cost = |label: &str, color, power: f64| Series {
+        label: label.into(),
+        color,
+        points: (0..5)
+            .map(|k| {
+                let n = 1e3 * 4f64.powi(k);
+                [n, 1e-6 * n.powf(power)]
+            })
+            .collect(),
+    };
+    let series = [
+        cost("dense", [200, 30, 30], 2.0),
+        cost("fast", [30, 90, 200], 1.1),
+    ];
+    save(
+        "loglog.png",
+        &loglog_plot(&series, "vertices", "seconds", 560, 400),
+    );
+
     let panels = [
         checker_panel("identity", &points, &triangles, |p| p, false),
         checker_panel("twist", &points, &triangles, twist, true),

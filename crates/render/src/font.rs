@@ -23,6 +23,21 @@ fn font() -> &'static FontRef<'static> {
     FONT.get_or_init(|| FontRef::try_from_slice(FONT_BYTES).expect("the embedded font parses"))
 }
 
+/// Makes the embedded font plotters' "sans-serif", once.
+pub(crate) fn register_with_plotters() {
+    static DONE: OnceLock<()> = OnceLock::new();
+    DONE.get_or_init(|| {
+        // The same bytes parsed above; a failure would be a build defect.
+        plotters::style::register_font(
+            "sans-serif",
+            plotters::style::FontStyle::Normal,
+            FONT_BYTES,
+        )
+        .map_err(|_| "plotters refused the embedded font")
+        .expect("the embedded font registers");
+    });
+}
+
 /// Scale 0 would draw nothing and enormous scales would overflow the layout arithmetic.
 fn px_scale(scale: usize) -> PxScale {
     PxScale::from(LINE_PX * scale.clamp(1, 1 << 10) as f32)

@@ -1,6 +1,11 @@
 //! Line plots on logarithmic axes: how a cost grows with a problem's size.
 
-use crate::{draw_polyline, text_size, Image, Rgb, View2, BLACK, WHITE};
+use crate::{Image, Rgb};
+use plotters::coord::combinators::IntoLogRange;
+use plotters::prelude::{
+    BitMapBackend, ChartBuilder, Circle, Color, IntoDrawingArea, LineSeries, PathElement, RGBColor,
+    SeriesLabelPosition, BLACK, WHITE,
+};
 
 /// One line of a plot.
 #[derive(Debug, Clone, PartialEq)]
@@ -11,15 +16,15 @@ pub struct Series {
     pub points: Vec<[f64; 2]>,
 }
 
-const GRID: Rgb = [220, 220, 220];
 const MARGIN_LEFT: usize = 80;
 const MARGIN_RIGHT: usize = 24;
 const MARGIN_TOP: usize = 36;
 const MARGIN_BOTTOM: usize = 56;
 
-/// A `width × height` log-log plot of `series`, with a grid line and a label at every power
-/// of ten, the axis titles, and a legend in the upper left corner. The axes span whole
-/// decades around all the series' positive points (1 to 10 when there are none).
+/// A `width × height` log-log plot of `series` (plotters), with a grid line and a label at
+/// every power of ten, the axis titles, and a legend in the upper left corner. The axes span
+/// whole decades around all the series' positive points (1 to 10 when there are none); the
+/// plot area is the image less 80 pixels on the left, 24 right, 36 above and 56 below.
 ///
 /// ```
 /// use bhf_render::{loglog_plot, Series};
@@ -38,78 +43,91 @@ pub fn loglog_plot(
     width: usize,
     height: usize,
 ) -> Image {
-    let mut img = Image::new(width, height, WHITE);
-    let plot_w = width.saturating_sub(MARGIN_LEFT + MARGIN_RIGHT).max(1) as f64;
-    let plot_h = height.saturating_sub(MARGIN_TOP + MARGIN_BOTTOM).max(1) as f64;
-    let logs: Vec<Vec<[f64; 2]>> = series.iter().map(|s| log_points(&s.points)).collect();
-    let xs = decades(logs.iter().flatten().map(|p| p[0]));
-    let ys = decades(logs.iter().flatten().map(|p| p[1]));
-    // Plane coordinates of the view are pixels with y up, so one unit is one pixel.
-    let view = View2 {
-        bounds: [0.0, width as f64, 0.0, height as f64],
+    let mut raw = vec![255u8; width * height * 3];
+    let kept: Vec<Vec<(f64, f64)>> = series.iter().map(|s| positive(&s.points)).collect();
+    let xs = decades(kept.iter().flatten().map(|p| p.0.log10()));
+    let ys = decades(kept.iter().flatten().map(|p| p.1.log10()));
+    crate::font::register_with_plotters();
+    // Drawing into memory fails only without a usable font, and the font is compiled in.
+    draw(
+        &mut raw,
+        (width, height),
+        series,
+        &kept,
+        [xs, ys],
+        [x_label, y_label],
+    )
+    .expect("plotting into memory failed");
+    Image {
         width,
         height,
-    };
-    let to_plane = |[lx, ly]: [f64; 2]| {
-        [
-            MARGIN_LEFT as f64 + (lx - xs.0) / (xs.1 - xs.0) * plot_w,
-            MARGIN_BOTTOM as f64 + (ly - ys.0) / (ys.1 - ys.0) * plot_h,
-        ]
-    };
-    let row = |plane_y: f64| (height as f64 - plane_y).round().max(0.0) as usize;
-    for d in xs.0 as i32..=xs.1 as i32 {
-        let [x, _] = to_plane([d as f64, ys.0]);
-        let line = [
-            [x, MARGIN_BOTTOM as f64],
-            [x, MARGIN_BOTTOM as f64 + plot_h],
-        ];
-        draw_polyline(&mut img, &view, &line, GRID, 1.0);
-        let label = format!("1e{d}");
-        let (w, _) = text_size(&label, 1);
-        let left = (x as usize).saturating_sub(w / 2);
-        img.draw_text(left, row(MARGIN_BOTTOM as f64) + 6, &label, BLACK, 1);
+        pixels: raw.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
     }
-    for d in ys.0 as i32..=ys.1 as i32 {
-        let [_, y] = to_plane([xs.0, d as f64]);
-        let line = [[MARGIN_LEFT as f64, y], [MARGIN_LEFT as f64 + plot_w, y]];
-        draw_polyline(&mut img, &view, &line, GRID, 1.0);
-        let label = format!("1e{d}");
-        let (w, h) = text_size(&label, 1);
-        let top = row(y).saturating_sub(h / 2);
-        img.draw_text(MARGIN_LEFT.saturating_sub(w + 6), top, &label, BLACK, 1);
-    }
-    let (l, b) = (MARGIN_LEFT as f64, MARGIN_BOTTOM as f64);
-    let frame = [
-        [l, b],
-        [l + plot_w, b],
-        [l + plot_w, b + plot_h],
-        [l, b + plot_h],
-        [l, b],
-    ];
-    draw_polyline(&mut img, &view, &frame, BLACK, 1.0);
-    for (s, points) in series.iter().zip(&logs) {
-        let plane: Vec<[f64; 2]> = points.iter().map(|&p| to_plane(p)).collect();
-        draw_polyline(&mut img, &view, &plane, s.color, 2.0);
-        for &[x, y] in &plane {
-            img.fill_rect(
-                (x as usize).saturating_sub(3),
-                row(y).saturating_sub(3),
-                7,
-                7,
-                s.color,
-            );
-        }
-    }
-    draw_titles(&mut img, x_label, y_label, plot_w);
-    draw_legend(&mut img, series);
-    img
 }
 
-fn log_points(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+type PlotResult = Result<(), Box<dyn std::error::Error>>;
+
+fn draw(
+    raw: &mut [u8],
+    (width, height): (usize, usize),
+    series: &[Series],
+    kept: &[Vec<(f64, f64)>],
+    [xs, ys]: [(f64, f64); 2],
+    [x_label, y_label]: [&str; 2],
+) -> PlotResult {
+    if width == 0 || height == 0 {
+        return Ok(());
+    }
+    let root = BitMapBackend::with_buffer(raw, (width as u32, height as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let span = |(lo, hi): (f64, f64)| (10f64.powf(lo)..10f64.powf(hi)).log_scale();
+    let mut chart = ChartBuilder::on(&root)
+        .margin_top(MARGIN_TOP as u32)
+        .margin_right(MARGIN_RIGHT as u32)
+        .x_label_area_size(MARGIN_BOTTOM as u32)
+        .y_label_area_size(MARGIN_LEFT as u32)
+        .build_cartesian_2d(span(xs), span(ys))?;
+    let decade = |v: &f64| format!("1e{}", v.log10().round());
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_label_formatter(&decade)
+        .y_label_formatter(&decade)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 18))
+        .light_line_style(WHITE)
+        .draw()?;
+    for (s, points) in series.iter().zip(kept) {
+        let color = RGBColor(s.color[0], s.color[1], s.color[2]);
+        chart
+            .draw_series(LineSeries::new(
+                points.iter().copied(),
+                color.stroke_width(2),
+            ))?
+            .label(s.label.as_str())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(4))
+            });
+        let marker = |&p: &(f64, f64)| Circle::new(p, 4, color.filled());
+        chart.draw_series(points.iter().map(marker))?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .label_font(("sans-serif", 13))
+        .background_style(WHITE)
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+fn positive(points: &[[f64; 2]]) -> Vec<(f64, f64)> {
     points
         .iter()
         .filter(|p| p[0] > 0.0 && p[1] > 0.0 && p[0].is_finite() && p[1].is_finite())
-        .map(|p| [p[0].log10(), p[1].log10()])
+        .map(|p| (p[0], p[1]))
         .collect()
 }
 
@@ -126,24 +144,6 @@ fn decades(logs: impl Iterator<Item = f64>) -> (f64, f64) {
         (lo, hi)
     } else {
         (lo, lo + 1.0)
-    }
-}
-
-fn draw_titles(img: &mut Image, x_label: &str, y_label: &str, plot_w: f64) {
-    let (w, h) = text_size(x_label, 2);
-    let centre = MARGIN_LEFT + plot_w as usize / 2;
-    let top = img.height.saturating_sub(h + 6);
-    img.draw_text(centre.saturating_sub(w / 2), top, x_label, BLACK, 2);
-    img.draw_text(8, 8, y_label, BLACK, 2);
-}
-
-fn draw_legend(img: &mut Image, series: &[Series]) {
-    let (x, mut y) = (MARGIN_LEFT + 12, MARGIN_TOP + 10);
-    for s in series {
-        let (_, h) = text_size(&s.label, 1);
-        img.fill_rect(x, y, 14, h.max(8), s.color);
-        img.draw_text(x + 20, y, &s.label, BLACK, 1);
-        y += h + 8;
     }
 }
 

@@ -70,9 +70,7 @@ pub fn render_textured_surface(
     camera: Camera,
 ) -> Image {
     let shade = |face: usize, w: [f64; 3]| {
-        let Some(t) = corners(uv, &triangles[face]) else {
-            return None;
-        };
+        let t = corners(uv, &triangles[face])?;
         let u = w[0] * t[0][0] + w[1] * t[1][0] + w[2] * t[2][0];
         let v = w[0] * t[0][1] + w[1] * t[1][1] + w[2] * t[2][1];
         Some(texture(u, v))
