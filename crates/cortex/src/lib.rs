@@ -14,7 +14,8 @@
 //!
 //! Owns the cortex job's config schema ([`CortexJob`]) and the subdivision of its inputs.
 //! Depends on `bhf-io` (files), `bhf-landmarks`, `bhf-stitch`, `bhf-inpaint`, `bhf-mesh` and
-//! `bhf-render` (the figure); only the command line depends on it.
+//! `bhf-render` (the figures: `flat.png` and the QA page `qa.png`, in `qa`); only the command
+//! line depends on it.
 
 mod assemble;
 mod files;
