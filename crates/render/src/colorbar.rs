@@ -3,9 +3,12 @@
 use crate::colormap::Colormap;
 use crate::font::text_size;
 use crate::image::{Image, BLACK, WHITE};
+use plotters::coord::ranged1d::Ranged;
+use plotters::coord::types::RangedCoordf64;
 
 /// A `width × height` legend on white: `label` at the top, a bar of `colormap` over
-/// `range = [lo, hi]` outlined in black, and tick labels at lo, the midpoint and hi.
+/// `range = [lo, hi]` outlined in black, and tick labels at lo, hi and the round values
+/// between them that plotters picks (up to five, those too close to an end left out).
 ///
 /// A landscape size (`width >= height`) gives a horizontal bar, lo at the left, ticks below;
 /// a portrait size gives a vertical bar, hi at the top, ticks to its right. Text uses font
@@ -59,8 +62,16 @@ fn horizontal(img: &mut Image, range: [f64; 2], colormap: Colormap, label: &str)
         img.fill_rect(x, top, 1, bottom - top, colormap.at(t));
     }
     outline(img, left, top, right - left, bottom - top);
-    for (k, value) in ticks(range).into_iter().enumerate() {
-        let x = left + k * (right - left - 1) / 2;
+    let span = (right - left - 1) as f64;
+    // Room for a label as wide as the widest end's between any two ticks.
+    let label_w = range
+        .map(|v| text_size(&format_tick(v), scale).0)
+        .into_iter()
+        .max();
+    let room = label_w.unwrap_or(0) as f64 + 12.0;
+    let count = (span / room) as usize;
+    for (t, value) in ticks(range, room / span.max(1.0), count) {
+        let x = left + (t * span).round() as usize;
         img.fill_rect(x, bottom, 1, 3, BLACK);
         let text = format_tick(value);
         let tw = text_size(&text, scale).0;
@@ -91,12 +102,16 @@ fn vertical(img: &mut Image, range: [f64; 2], colormap: Colormap, label: &str) {
         img.fill_rect(left, y, bar_w, 1, colormap.at(t));
     }
     outline(img, left, top, bar_w, bottom - top);
-    let labels = ticks(range).map(format_tick);
+    let room = 2.0 * text_h as f64;
+    let span = (bottom - top).max(1) as f64;
+    let ticks = ticks(range, room / span, (span / room) as usize);
+    let labels: Vec<String> = ticks.iter().map(|&(_, v)| format_tick(v)).collect();
     let text_x = left + bar_w + 3 + PAD / 2;
-    let label_refs = labels.each_ref().map(String::as_str);
+    let label_refs: Vec<&str> = labels.iter().map(String::as_str).collect();
     let tick_scale = fitting_scale(&label_refs, scale, img.width.saturating_sub(text_x));
-    for (k, text) in labels.iter().enumerate() {
-        let y = bottom - 1 - k * (bottom - top - 1) / 2;
+    let span = span - 1.0;
+    for ((t, _), text) in ticks.iter().zip(&labels) {
+        let y = bottom - 1 - (t * span).round() as usize;
         img.fill_rect(left + bar_w, y, 3, 1, BLACK);
         let ty = y.saturating_sub(text_size(text, tick_scale).1 / 2);
         img.draw_text(text_x, ty, text, BLACK, tick_scale);
@@ -120,8 +135,23 @@ fn outline(img: &mut Image, x: usize, y: usize, w: usize, h: usize) {
     img.fill_rect((x + w).saturating_sub(1), y, 1, h, BLACK);
 }
 
-fn ticks([lo, hi]: [f64; 2]) -> [f64; 3] {
-    [lo, 0.5 * (lo + hi), hi]
+/// `(position in [0, 1], value)` of each tick: lo, hi, and up to `count` (at most 5) of
+/// plotters' round key points between them, at least `min_gap` (a fraction of the bar) from
+/// either end. A range that is empty or not finite gets its two ends only.
+fn ticks([lo, hi]: [f64; 2], min_gap: f64, count: usize) -> Vec<(f64, f64)> {
+    let width = hi - lo;
+    if !(width > 0.0 && width.is_finite()) || count == 0 {
+        return vec![(0.0, lo), (1.0, hi)];
+    }
+    let inner = RangedCoordf64::from(lo..hi)
+        .key_points(count.min(5))
+        .into_iter()
+        .map(|v| ((v - lo) / width, v))
+        .filter(|&(t, _)| t >= min_gap && t <= 1.0 - min_gap);
+    std::iter::once((0.0, lo))
+        .chain(inner)
+        .chain(std::iter::once((1.0, hi)))
+        .collect()
 }
 
 /// A short label for a tick value: up to 3 decimals with trailing zeros removed, or
@@ -145,7 +175,23 @@ pub fn format_tick(value: f64) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::format_tick;
+    use super::{format_tick, ticks};
+
+    #[test]
+    fn ticks_are_the_ends_and_round_values_between() {
+        let values = |r, gap| {
+            ticks(r, gap, 5)
+                .into_iter()
+                .map(|(_, v)| v)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(values([0.0, 0.25], 0.1), [0.0, 0.1, 0.2, 0.25]);
+        assert_eq!(values([-3.25, 3.25], 0.1), [-3.25, -2.0, 0.0, 2.0, 3.25]);
+        // Positions along the bar.
+        assert_eq!(ticks([0.0, 0.25], 0.1, 5)[1].0, 0.4);
+        assert_eq!(ticks([0.0, 0.25], 0.1, 0).len(), 2);
+        assert_eq!(values([1.0, 1.0], 0.1), [1.0, 1.0]);
+    }
 
     #[test]
     fn tick_labels_are_short() {
