@@ -5,12 +5,15 @@
 //! ([`rasterize_triangle`]), the 2D figures of a map between planar meshes
 //! ([`draw_checker_map`], [`draw_scalar_field`], [`draw_face_field`], [`draw_edges`],
 //! [`draw_polyline`], [`colorbar`]), textured orthographic renders of 3D surfaces
-//! ([`render_textured_surface`] with [`checker_texture`] or [`RasterTexture`]), text
+//! ([`render_textured_surface`] with [`checker_texture`] or [`RasterTexture`]; any shading
+//! with [`render_surface`], which also tells what is in sight), text
 //! ([`Image::draw_text`], in the embedded DejaVu Sans), layout ([`hstack`], [`vstack`],
 //! [`titled`]) and log-log line plots ([`loglog_plot`]).
 //!
 //! **May depend on** the `png` encoder, `ab_glyph` (glyph outlines), `tiny-skia`
-//! (antialiased strokes) and the standard library. It depends on no
+//! (antialiased strokes), `plotters` (plot axes, colour-bar ticks) and the standard library.
+//! Triangles are rasterized here ([`rasterize_triangle`]): fields need each pixel's
+//! barycentric weights and meshes need each pixel centre owned by exactly one face. It depends on no
 //! other bhf crate: meshes come in as plain slices (`&[[usize; 3]]` faces, `&[[f64; 2]]` or
 //! `&[[f64; 3]]` positions). It does **no file I/O**: PNG bytes are returned and the caller
 //! writes them (atomically).
