@@ -6,7 +6,9 @@
 //!   everything a caller would otherwise trip over (cell kinds, point ids, finite
 //!   coordinates, array lengths). Every failure is an [`IoError`] naming the file.
 //! * [`write_mesh`] writes a [`MeshData`] as `.vtp` (XML PolyData, inline base64 binary) or
-//!   `.vtk` (legacy big-endian binary), with `f64` values, so a round trip is bit-exact (but see the limits below).
+//!   `.vtk` (legacy big-endian binary), with `f64` values (`i32` for [`ValueType::Int32`]
+//!   arrays), so a round trip is bit-exact (but see the limits below);
+//!   [`write_mesh_with_field_data`] adds string field data ([`StringArray`]) to a `.vtp`.
 //! * [`write_atomic`] writes any bytes (JSON summaries, PNG images) so that a reader never sees
 //!   a half-written file and a failed write leaves nothing behind; [`write_mesh`] uses it too.
 //! * [`read_surface`] reads a surface in any supported format: VTK, GIFTI (`.surf.gii`,
@@ -14,7 +16,8 @@
 //!   magic bytes). [`read_vertex_data`] reads per-vertex data: GIFTI `.shape.gii`, `.func.gii`,
 //!   `.label.gii`, FreeSurfer curv files (`lh.sulc`, `lh.thickness`) and `.annot` files;
 //!   [`read_label`] reads FreeSurfer ASCII `.label` files. [`write_gifti_surface`] writes a
-//!   surface (a flat map, say) as GIFTI for nilearn, nibabel and Connectome Workbench.
+//!   surface (a flat map, say) as GIFTI for nilearn, nibabel and Connectome Workbench, and
+//!   [`write_gifti_surface_with_metadata`] with metadata such as `AnatomicalStructurePrimary`.
 //! * [`inspect_file`] tells what any of these files holds: format, encoding, counts, arrays.
 //!
 //! Parsing and encoding are done by vtkio 0.6.3, with its gaps filled here: binary XML data
