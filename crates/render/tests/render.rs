@@ -543,3 +543,44 @@ fn raster_texture_wraps_and_interpolates() {
     let distinct: std::collections::HashSet<Rgb> = demo.image().pixels.iter().copied().collect();
     assert!(distinct.len() > 10);
 }
+
+#[test]
+fn render_surface_tells_what_is_in_sight_and_draws_only_that() {
+    // Two unit squares seen from above (+z): a near one over [0, 1]², z = 1, and a far one
+    // over [0, 2] × [0, 1], z = 0, sticking out to the right.
+    let positions = [
+        [0.0, 0.0, 1.0],
+        [1.0, 0.0, 1.0],
+        [1.0, 1.0, 1.0],
+        [0.0, 1.0, 1.0],
+        [0.0, 0.0, 0.0],
+        [2.0, 0.0, 0.0],
+        [2.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+    ];
+    let triangles = [[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]];
+    let near = [200, 0, 0];
+    let far = [0, 0, 200];
+    let shade = |face: usize, _w: [f64; 3]| Some(if face < 2 { near } else { far });
+    let plan = Camera {
+        azimuth_deg: -90.0,
+        elevation_deg: 90.0,
+    };
+    let mut view = render_surface(200, 100, &positions, &triangles, &shade, plan);
+    // Looking straight down the lighting factor is 1: the colours are the shade's.
+    let pixel = |view: &SurfaceImage, p: [f64; 3]| {
+        let [x, y] = view.to_pixel(p).map(|c| c as usize);
+        view.image.get(x, y)
+    };
+    assert_eq!(pixel(&view, [0.5, 0.5, 1.0]), Some(near));
+    assert_eq!(pixel(&view, [1.5, 0.5, 0.0]), Some(far));
+    assert!(view.visible([0.5, 0.5, 1.0]) && view.visible([1.5, 0.5, 0.0]));
+    assert!(!view.visible([0.5, 0.5, 0.0]), "under the near square");
+    assert!(!view.visible([5.0, 0.5, 0.0]), "outside the image");
+    // A line along y = 0.5 on the far square: drawn where it is in sight, not under the near
+    // square.
+    let line: Vec<[f64; 3]> = (0..=40).map(|k| [k as f64 * 0.05, 0.5, 0.0]).collect();
+    view.draw_polyline(&line, BLACK, 3.0);
+    assert_eq!(pixel(&view, [0.5, 0.5, 1.0]), Some(near));
+    assert_eq!(pixel(&view, [1.5, 0.5, 0.0]), Some(BLACK));
+}
