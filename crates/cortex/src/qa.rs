@@ -151,6 +151,7 @@ impl<'a> Page<'a> {
     }
 
     fn sulc_panel(&self) -> Image {
+        let mut labels = Labels::default();
         let p = self.prepared;
         let view = self.disk_view();
         let mut img = Image::new(PANEL, PANEL, WHITE);
@@ -178,6 +179,16 @@ impl<'a> Page<'a> {
             draw_polyline(&mut img, &view, &line, WHITE, 6.0);
             draw_polyline(&mut img, &view, &line, category_color(c), 3.0);
         }
+        self.orientation_marks(&mut img, &view, &mut labels);
+        for (c, curve) in p.curves.iter().enumerate() {
+            let mid = points[curve.vertices[curve.vertices.len() / 2]];
+            labels.place(
+                &mut img,
+                offset(view.to_pixel(mid), 0.0, -14.0),
+                &curve.name,
+                category_color(c),
+            );
+        }
         for s in &p.plan.subproblems {
             // Below the region, clear of the curves' names inside it.
             let corners = s
@@ -187,19 +198,9 @@ impl<'a> Page<'a> {
             let lowest = corners.min_by(|a, b| a[1].total_cmp(&b[1]));
             if let Some(low) = lowest {
                 let at = offset(view.to_pixel(low), 0.0, 12.0);
-                label_at(&mut img, at, &format!("region {}", s.id), [120, 90, 0]);
+                labels.place(&mut img, at, &format!("region {}", s.id), [120, 90, 0]);
             }
         }
-        for (c, curve) in p.curves.iter().enumerate() {
-            let mid = points[curve.vertices[curve.vertices.len() / 2]];
-            label_at(
-                &mut img,
-                offset(view.to_pixel(mid), 0.0, -14.0),
-                &curve.name,
-                category_color(c),
-            );
-        }
-        self.orientation_marks(&mut img, &view);
         let bar = colorbar(BAR_WIDTH, PANEL, range, Colormap::Greys, "sulc");
         let panel = hstack(&[img, bar], 4, WHITE);
         captioned(
@@ -211,7 +212,7 @@ impl<'a> Page<'a> {
     }
 
     /// A dot and a word where the surface's extreme vertices along RAS y and z land.
-    fn orientation_marks(&self, img: &mut Image, view: &View2) {
+    fn orientation_marks(&self, img: &mut Image, view: &View2, labels: &mut Labels) {
         let Some(surface) = self.prepared.surface(self.prepared.flattened) else {
             return;
         };
@@ -239,16 +240,23 @@ impl<'a> Page<'a> {
             let dot = [[self.points[v], self.points[v]]];
             draw_segments(img, view, &dot, BLACK, 12.0);
             draw_segments(img, view, &dot, [255, 60, 60], 8.0);
+            labels.occupy([
+                (p[0] as usize).saturating_sub(6),
+                (p[1] as usize).saturating_sub(6),
+                12,
+                12,
+            ]);
             // The word goes outward from the disk's centre, so it stays off the map.
             let centre = view.to_pixel([0.0, 0.0]);
             let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
             let len = dx.hypot(dy).max(1e-9);
             let at = offset(p, 40.0 * dx / len, 26.0 * dy / len);
-            label_at(img, at, word, BLACK);
+            labels.place(img, at, word, BLACK);
         }
     }
 
     fn mu_panel(&self, abs_mu: &[f64]) -> Image {
+        let mut labels = Labels::default();
         let view = self.disk_view();
         let mut img = Image::new(PANEL, PANEL, WHITE);
         // The range holds 99 % of the faces, so the few worse ones stand out at its top colour.
@@ -269,7 +277,7 @@ impl<'a> Page<'a> {
             let ring = circle(centre, 10.0 / view.scale());
             draw_polyline(&mut img, &view, &ring, [255, 40, 40], 2.5);
             let text = format!("max |μ| {:.3}", abs_mu[worst]);
-            label_at(
+            labels.place(
                 &mut img,
                 offset(view.to_pixel(centre), 0.0, -24.0),
                 &text,
@@ -313,6 +321,7 @@ impl<'a> Page<'a> {
     /// Each curve after the conformal flattening (before matching), its target, and where
     /// the map puts it.
     fn before_after_panel(&self) -> Image {
+        let mut labels = Labels::default();
         let p = self.prepared;
         let before =
             |c: usize| -> Vec<[f64; 2]> { p.curves[c].vertices.iter().map(|&v| p.uv[v]).collect() };
@@ -337,7 +346,7 @@ impl<'a> Page<'a> {
             draw_polyline(&mut img, &view, &before(c), color, 2.5);
             draw_polyline(&mut img, &view, &after(c), BLACK, 1.2);
             let b = before(c);
-            label_at(
+            labels.place(
                 &mut img,
                 offset(view.to_pixel(b[b.len() / 2]), 0.0, -16.0),
                 &curve.name,
@@ -355,6 +364,7 @@ impl<'a> Page<'a> {
     /// The display surface from the lateral (or medial) side, coloured by sulcal depth and
     /// region, with the curves and their names.
     fn brain_panel(&self, lateral: bool) -> Image {
+        let mut labels = Labels::default();
         let p = self.prepared;
         // The inflated surface shows the fundi the curves follow, which pial folds hide.
         let kind = [SurfaceKind::Inflated, p.display]
@@ -433,7 +443,7 @@ impl<'a> Page<'a> {
                 .min_by_key(|&k| k.abs_diff(mid));
             if let Some(k) = shown {
                 let at = offset(view.to_pixel(surface[curve.vertices[k]]), 0.0, -16.0);
-                label_at(&mut view.image, at, &curve.name, category_color(c));
+                labels.place(&mut view.image, at, &curve.name, category_color(c));
             }
         }
         // Screen right is (-sin a, cos a, 0): +y (anterior) for azimuth 0.
@@ -614,12 +624,40 @@ fn circle(centre: [f64; 2], radius: f64) -> Vec<[f64; 2]> {
         .collect()
 }
 
-/// `text` centred at pixel `at` on a light box, kept inside the image.
-fn label_at(img: &mut Image, at: [f64; 2], text: &str, color: Rgb) {
-    let (w, h) = text_size(text, 1);
-    let x = (at[0] - 0.5 * w as f64).clamp(2.0, img.width.saturating_sub(w + 3) as f64);
-    let y = (at[1] - 0.5 * h as f64).clamp(2.0, img.height.saturating_sub(h + 2) as f64);
-    img.draw_label(x as usize, y as usize, text, color, WHITE, 1);
+/// The boxes of the labels placed on one panel, so that later ones step aside.
+#[derive(Default)]
+struct Labels(Vec<[usize; 4]>);
+
+impl Labels {
+    /// Keeps labels off the box `[x, y, width, height]` (a marker, say).
+    fn occupy(&mut self, rect: [usize; 4]) {
+        self.0.push(rect);
+    }
+
+    /// `text` on a light box centred at pixel `at`, kept inside the image, moved up or down
+    /// by whole lines when it would cover a label placed before.
+    fn place(&mut self, img: &mut Image, at: [f64; 2], text: &str, color: Rgb) {
+        let (w, h) = text_size(text, 1);
+        let x = (at[0] - 0.5 * w as f64).clamp(2.0, img.width.saturating_sub(w + 3) as f64);
+        let y0 = at[1] - 0.5 * h as f64;
+        let step = (h + 4) as f64;
+        let clamp_y = |y: f64| y.clamp(2.0, img.height.saturating_sub(h + 2) as f64);
+        let free = |y: f64| {
+            let r = [x as usize, y as usize, w + 4, h + 2];
+            !self.0.iter().any(|q| overlaps(&r, q))
+        };
+        let y = [0.0, -1.0, 1.0, -2.0, 2.0, -3.0, 3.0]
+            .into_iter()
+            .map(|k| clamp_y(y0 + k * step))
+            .find(|&y| free(y))
+            .unwrap_or(clamp_y(y0));
+        img.draw_label(x as usize, y as usize, text, color, WHITE, 1);
+        self.0.push([x as usize, y as usize, w + 4, h + 2]);
+    }
+}
+
+fn overlaps(a: &[usize; 4], b: &[usize; 4]) -> bool {
+    a[0] < b[0] + b[2] && b[0] < a[0] + a[2] && a[1] < b[1] + b[3] && b[1] < a[1] + a[3]
 }
 
 /// `panel` with a title above (scale 2) and a caption below (scale 1).
