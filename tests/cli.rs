@@ -570,6 +570,7 @@ fn the_main_job_matches_every_landmark_without_folding_in_both_modes() {
             let d = uv.tuple(i);
             assert!((x - d[0]).abs() < 1e-6 && (y - d[1]).abs() < 1e-6);
         }
+        qa_page_shows_every_curve(&dir.path().join("out/qa.png"), 5);
         let data = bhf_io::read_vertex_data(&dir.path().join("out/flat.func.gii")).unwrap();
         let names: Vec<&str> = data.iter().map(|a| a.name.as_str()).collect();
         assert_eq!(names, ["u", "v", "subproblem", "landmark", "abs_mu"]);
@@ -590,6 +591,37 @@ fn the_main_job_matches_every_landmark_without_folding_in_both_modes() {
         mean_abs_mu[0],
         mean_abs_mu[1]
     );
+}
+
+/// The QA page is a large RGB image with each curve's colour in its four curve panels (flat
+/// map, before/after, the two views of the brain: at least two show each curve).
+fn qa_page_shows_every_curve(path: &Path, curves: usize) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    assert!(
+        info.width >= 1800 && info.height >= 1200,
+        "{}×{}",
+        info.width,
+        info.height
+    );
+    let pixels: Vec<[u8; 3]> = buf.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let third = info.width as usize / 3;
+    for c in 0..curves {
+        let color = bhf_render::category_color(c);
+        // Columns of the page's three panel columns that hold the curve's exact colour.
+        let panels = (0..3)
+            .filter(|&k| {
+                pixels
+                    .iter()
+                    .enumerate()
+                    .any(|(i, &p)| p == color && (i % info.width as usize) / third == k)
+            })
+            .count();
+        assert!(panels >= 2, "curve {c} shows in {panels} panel columns");
+    }
 }
 
 #[test]
