@@ -64,3 +64,18 @@ fn int32_arrays_refuse_fractions_and_legacy_files_refuse_strings() {
     mesh.cell_data[0] = DataArray::int32("curve_id", 1, &[0, 1, 2]);
     assert!(write_mesh(&dir.path().join("b.vtp"), &mesh).is_err());
 }
+
+#[test]
+fn int32_arrays_round_trip_through_legacy_files_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("curves.vtk");
+    write_mesh(&path, &two_curves()).unwrap();
+    let back = read_mesh(&path).unwrap();
+    assert_eq!(
+        back.point_array("is_target").unwrap().values,
+        [0.0, 0.0, 0.0, 1.0, 1.0]
+    );
+    let bytes = std::fs::read(&path).unwrap();
+    let text = String::from_utf8_lossy(&bytes);
+    assert!(text.contains("SCALARS is_target int"), "{text}");
+}
