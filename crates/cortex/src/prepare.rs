@@ -39,6 +39,8 @@ pub struct Prepared {
     /// nearest to it on the flattened surface: where the full-surface outputs place it.
     pub dropped: Vec<[usize; 2]>,
     pub hemi: Option<Hemi>,
+    /// Every surface was mirrored (x → −x): a right hemisphere seen as a left one.
+    pub mirror: bool,
     pub faces: Vec<[usize; 3]>,
     /// Positions of the patch vertices on each surface given.
     pub surfaces: Vec<(SurfaceKind, Vec<[f64; 3]>)>,
@@ -259,6 +261,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
         original: patch.original.clone(),
         dropped: dropped_vertices(positions, &patch.original),
         hemi: inputs.hemi,
+        mirror: job.mirror,
         uv: flat.uv.iter().map(|z| [z.re, z.im]).collect(),
         flattening: FlatteningReport {
             floored_boundary_vertices: flat.repair.floored_boundary_vertices,

@@ -88,6 +88,11 @@ pub fn qa_figure(
         Some(Hemi::Rh) => "right hemisphere",
         None => "hemisphere (no `hemi` given)",
     };
+    let hemi = if prepared.mirror {
+        format!("{hemi}, mirrored (x → −x)")
+    } else {
+        hemi.to_string()
+    };
     let title = format!(
         "{}: landmark-matching map of the {hemi}, {} curves, {} subproblems",
         prepared.output_dir,
