@@ -9,8 +9,8 @@ use crate::prepare::Prepared;
 use bhf_mesh::C64;
 use bhf_render::{
     category_color, colorbar, draw_face_field, draw_polyline, draw_scalar_field, draw_segments,
-    hstack, mix, render_surface, text_size, titled, vstack, Camera, Colormap, Image, Rgb, View2,
-    BLACK, WHITE,
+    hstack, mix, render_surface, text_size, titled, vstack, Camera, Colormap, Image, Rgb,
+    SurfaceImage, View2, BLACK, WHITE,
 };
 use std::collections::BTreeMap;
 
@@ -366,10 +366,9 @@ impl<'a> Page<'a> {
         )
     }
 
-    /// The display surface from the lateral (or medial) side, coloured by sulcal depth and
-    /// region, with the curves and their names.
+    /// The inflated surface (else the display one) from the lateral (or medial) side,
+    /// coloured by sulcal depth and region, with the curves and their names.
     fn brain_panel(&self, lateral: bool) -> Image {
-        let mut labels = Labels::default();
         let p = self.prepared;
         // The inflated surface shows the fundi the curves follow, which pial folds hide.
         let kind = [SurfaceKind::Inflated, p.display]
@@ -385,20 +384,7 @@ impl<'a> Page<'a> {
             azimuth_deg: if toward > 0.0 { 0.0 } else { 180.0 },
             elevation_deg: 0.0,
         };
-        // The cut leaves a hole where the medial wall was: through it the far side's inner
-        // face shows, drawn flat and without curves so it does not pass for cortex.
-        let forward = camera.axes()[2];
-        let facing: Vec<bool> = p
-            .faces
-            .iter()
-            .map(|t| dot(face_normal(surface, t), forward) < 0.0)
-            .collect();
-        let mut front_vertex = vec![false; surface.len()];
-        for (t, &f) in p.faces.iter().zip(&facing) {
-            for &v in t {
-                front_vertex[v] |= f;
-            }
-        }
+        let (facing, front_vertex) = facing(surface, &p.faces, camera);
         let range = sulc_range(&p.sulc);
         let vertex_color: Vec<Rgb> = p
             .sulc
@@ -409,61 +395,16 @@ impl<'a> Page<'a> {
             if !facing[f] {
                 return Some(INSIDE);
             }
-            let t = p.faces[f];
-            let c = [0, 1, 2].map(|i| {
-                (0..3)
-                    .map(|k| w[k] * vertex_color[t[k]][i] as f64)
-                    .sum::<f64>()
-                    .round() as u8
-            });
+            let c = interpolate(p.faces[f].map(|v| vertex_color[v]), w);
             Some(match self.face_region[f] {
                 Some(s) => mix(c, REGION_TINTS[s % REGION_TINTS.len()], 0.45),
                 None => c,
             })
         };
         let mut view = render_surface(PANEL + BAR_WIDTH, PANEL, surface, &p.faces, &shade, camera);
-        for (c, curve) in p.curves.iter().enumerate() {
-            let line: Vec<[f64; 3]> = curve
-                .vertices
-                .iter()
-                .map(|&v| {
-                    if front_vertex[v] {
-                        surface[v]
-                    } else {
-                        [f64::NAN; 3]
-                    }
-                })
-                .collect();
-            view.draw_polyline(&line, WHITE, 6.0);
-            view.draw_polyline(&line, category_color(c), 3.5);
-        }
-        for (c, curve) in p.curves.iter().enumerate() {
-            let mid = curve.vertices.len() / 2;
-            // The visible vertex nearest the middle of the curve carries its name.
-            let shown = (0..curve.vertices.len())
-                .filter(|&k| {
-                    let v = curve.vertices[k];
-                    front_vertex[v] && view.visible(surface[v])
-                })
-                .min_by_key(|&k| k.abs_diff(mid));
-            if let Some(k) = shown {
-                let at = offset(view.to_pixel(surface[curve.vertices[k]]), 0.0, -16.0);
-                labels.place(&mut view.image, at, &curve.name, category_color(c));
-            }
-        }
-        // Screen right is (-sin a, cos a, 0): +y (anterior) for azimuth 0.
-        let anterior_right = camera.azimuth_deg == 0.0;
-        let (left, right) = if anterior_right {
-            ("← posterior", "anterior →")
-        } else {
-            ("← anterior", "posterior →")
-        };
+        self.draw_curves_on(&mut view, surface, &front_vertex);
         let mut img = view.image;
-        let h = img.height;
-        img.draw_text(8, h - 20, left, BLACK, 1);
-        let w = text_size(right, 1).0;
-        img.draw_text(img.width - w - 8, h - 20, right, BLACK, 1);
-        img.draw_text(8, 6, "dorsal ↑", BLACK, 1);
+        side_words(&mut img, camera);
         let side = if lateral { "lateral" } else { "medial" };
         captioned(
             &img,
@@ -471,6 +412,35 @@ impl<'a> Page<'a> {
             "tints: subproblem regions (yellow 0, blue 1, pink 2, green 3); shading: sulcal\n\
              depth (darker = deeper); dark grey: the far side seen through the cut medial wall",
         )
+    }
+
+    /// Each curve where it is in sight on a front face, named at its visible vertex nearest
+    /// its middle.
+    fn draw_curves_on(&self, view: &mut SurfaceImage, surface: &[[f64; 3]], front: &[bool]) {
+        let mut labels = Labels::default();
+        for (c, curve) in self.prepared.curves.iter().enumerate() {
+            let line: Vec<[f64; 3]> = curve
+                .vertices
+                .iter()
+                .map(|&v| if front[v] { surface[v] } else { [f64::NAN; 3] })
+                .collect();
+            view.draw_polyline(&line, WHITE, 6.0);
+            view.draw_polyline(&line, category_color(c), 3.5);
+        }
+        for (c, curve) in self.prepared.curves.iter().enumerate() {
+            let mid = curve.vertices.len() / 2;
+            let in_sight = |k: &usize| {
+                let v = curve.vertices[*k];
+                front[v] && view.visible(surface[v])
+            };
+            let shown = (0..curve.vertices.len())
+                .filter(in_sight)
+                .min_by_key(|&k| k.abs_diff(mid));
+            if let Some(k) = shown {
+                let at = offset(view.to_pixel(surface[curve.vertices[k]]), 0.0, -16.0);
+                labels.place(&mut view.image, at, &curve.name, category_color(c));
+            }
+        }
     }
 
     /// +1 if the lateral side of the hemisphere faces +x, -1 if -x: the cut (around the
@@ -561,6 +531,44 @@ fn key_figures(prepared: &Prepared, outcome: &Outcome, distortion: &Distortion) 
         lines.push(format!("{head}{}", chunk.join(", ")));
     }
     lines
+}
+
+/// Which faces (and so which vertices) face the camera. The cut leaves a hole where the
+/// medial wall was: through it the far side's inner face shows, which is drawn flat and
+/// without curves so it does not pass for cortex.
+fn facing(surface: &[[f64; 3]], faces: &[[usize; 3]], camera: Camera) -> (Vec<bool>, Vec<bool>) {
+    let forward = camera.axes()[2];
+    let facing: Vec<bool> = faces
+        .iter()
+        .map(|t| dot(face_normal(surface, t), forward) < 0.0)
+        .collect();
+    let mut front_vertex = vec![false; surface.len()];
+    for (t, &f) in faces.iter().zip(&facing) {
+        for &v in t {
+            front_vertex[v] |= f;
+        }
+    }
+    (facing, front_vertex)
+}
+
+/// Anterior/posterior in the lower corners and dorsal at the top of a view from the side.
+fn side_words(img: &mut Image, camera: Camera) {
+    // Screen right is (-sin a, cos a, 0): +y (anterior) for azimuth 0.
+    let (left, right) = if camera.azimuth_deg == 0.0 {
+        ("← posterior", "anterior →")
+    } else {
+        ("← anterior", "posterior →")
+    };
+    let h = img.height;
+    img.draw_text(8, h - 20, left, BLACK, 1);
+    let w = text_size(right, 1).0;
+    img.draw_text(img.width - w - 8, h - 20, right, BLACK, 1);
+    img.draw_text(8, 6, "dorsal ↑", BLACK, 1);
+}
+
+/// The colour at barycentric `w` between three corner colours.
+fn interpolate(c: [Rgb; 3], w: [f64; 3]) -> Rgb {
+    [0, 1, 2].map(|i| (0..3).map(|k| w[k] * c[k][i] as f64).sum::<f64>().round() as u8)
 }
 
 /// The (unnormalized) normal of triangle `t`, outward for a surface oriented as FreeSurfer's.
