@@ -14,7 +14,8 @@
 //!
 //! Owns the cortex job's config schema ([`CortexJob`]) and the subdivision of its inputs.
 //! Depends on `bhf-io` (files), `bhf-landmarks`, `bhf-stitch`, `bhf-inpaint`, `bhf-mesh` and
-//! `bhf-render` (the figure); only the command line depends on it.
+//! `bhf-render` (the figures: `flat.png` and the QA page `qa.png`, in `qa`); only the command
+//! line depends on it.
 
 mod assemble;
 mod files;
@@ -23,6 +24,7 @@ mod job;
 mod landmark_set;
 mod outputs;
 mod prepare;
+mod qa;
 mod registration;
 mod resample;
 mod run;

@@ -7,7 +7,9 @@
 //!   everything a caller would otherwise trip over (cell kinds, point ids, finite
 //!   coordinates, array lengths). Every failure is an [`IoError`] naming the file.
 //! * [`write_mesh`] writes a [`MeshData`] as `.vtp` (XML PolyData, inline base64 binary) or
-//!   `.vtk` (legacy big-endian binary), with `f64` values, so a round trip is bit-exact.
+//!   `.vtk` (legacy big-endian binary), with `f64` values (`i32` for [`ValueType::Int32`]
+//!   arrays), so a round trip is bit-exact;
+//!   [`write_mesh_with_field_data`] adds string field data ([`StringArray`]) to a `.vtp`.
 //! * [`write_atomic`] writes any bytes (JSON summaries, PNG images) so that a reader never sees
 //!   a half-written file and a failed write leaves nothing behind; [`write_mesh`] uses it too.
 //! * [`read_surface`] reads a surface in any supported format: VTK, GIFTI (`.surf.gii`,
@@ -15,7 +17,8 @@
 //!   magic bytes). [`read_vertex_data`] reads per-vertex data: GIFTI `.shape.gii`, `.func.gii`,
 //!   `.label.gii`, FreeSurfer curv files (`lh.sulc`, `lh.thickness`) and `.annot` files;
 //!   [`read_label`] reads FreeSurfer ASCII `.label` files. [`write_gifti_surface`] writes a
-//!   surface (a flat map, say) as GIFTI for nilearn, nibabel and Connectome Workbench.
+//!   surface (a flat map, say) as GIFTI for nilearn, nibabel and Connectome Workbench, and
+//!   [`write_gifti_surface_with_metadata`] with metadata such as `AnatomicalStructurePrimary`.
 //! * [`inspect_file`] tells what any of these files holds: format, encoding, counts, arrays.
 //!
 //! XML files are parsed and every file is encoded by vtkio 0.6.3, with its gaps filled here:
@@ -49,10 +52,11 @@ pub use atomic::write_atomic;
 pub use error::IoError;
 pub use freesurfer::{read_label, Label};
 pub use inspect::{inspect_file, ArrayInfo, FileInfo};
-pub use mesh_data::{DataArray, MeshData};
+pub use mesh_data::{DataArray, MeshData, StringArray, ValueType};
 pub use output_set::{abandon_outputs, OutputSet};
 pub use surface::{
-    read_surface, read_vertex_data, write_curv, write_gifti_data, write_gifti_surface,
+    read_surface, read_vertex_data, write_curv, write_gifti_data, write_gifti_data_with_metadata,
+    write_gifti_surface, write_gifti_surface_with_metadata,
 };
 
 use format::Format;
@@ -95,18 +99,30 @@ pub fn read_mesh(path: &Path) -> Result<MeshData, IoError> {
 /// * `.vtp`: XML PolyData, version 1.0, inline base64 binary, little-endian, uncompressed.
 /// * `.vtk`: legacy VTK 4.2 POLYDATA, big-endian binary.
 ///
-/// Points and values are written as `f64`, ids as 64-bit (XML) or 32-bit (legacy) integers.
+/// Points are written as `f64`, values as `f64` or, for [`ValueType::Int32`] arrays, `i32`;
+/// ids as 64-bit (XML) or 32-bit (legacy) integers.
 /// Point arrays with 1 component are Scalars, with 3 components Vectors, the one named by
 /// [`MeshData::tcoords`] is TCoords; ParaView lists all by name. Since VTK numbers line cells
-/// before triangles, cell arrays hold NaN for each line, then the triangles' values (reading
-/// the file back drops the lines' part again).
+/// before triangles, a cell array of the triangles' values gets NaN (-1 if Int32) for each
+/// line first (reading the file back drops the lines' part again); one with a tuple per line
+/// and triangle is written as it is.
 ///
 /// The mesh is checked first, and nothing is written if a check fails: finite points, ids in
 /// range, lines of 2+ points, array lengths, unique names, a `tcoords` array of 2 or 3
 /// components, and for `.vtk` array names without spaces.
 pub fn write_mesh(path: &Path, mesh: &MeshData) -> Result<(), IoError> {
+    write_mesh_with_field_data(path, mesh, &[])
+}
+
+/// [`write_mesh`], with `field` as the dataset's field data (`<FieldData>`: string arrays,
+/// such as the names of the curves a `curve_id` cell array numbers); `.vtp` only.
+pub fn write_mesh_with_field_data(
+    path: &Path,
+    mesh: &MeshData,
+    field: &[StringArray],
+) -> Result<(), IoError> {
     let fail = |problem: String| IoError::new(path, problem);
     let format = Format::from_path(path).map_err(fail)?;
-    let bytes = vtk_write::encode(mesh, format).map_err(fail)?;
+    let bytes = vtk_write::encode(mesh, field, format).map_err(fail)?;
     write_atomic(path, &bytes)
 }

@@ -5,11 +5,15 @@
 //! ([`rasterize_triangle`]), the 2D figures of a map between planar meshes
 //! ([`draw_checker_map`], [`draw_scalar_field`], [`draw_face_field`], [`draw_edges`],
 //! [`draw_polyline`], [`colorbar`]), textured orthographic renders of 3D surfaces
-//! ([`render_textured_surface`] with [`checker_texture`] or [`RasterTexture`]), a built-in
-//! bitmap font ([`Image::draw_text`]), layout ([`hstack`], [`vstack`], [`titled`]) and
-//! log-log line plots ([`loglog_plot`]).
+//! ([`render_textured_surface`] with [`checker_texture`] or [`RasterTexture`]; any shading
+//! with [`render_surface`], which also tells what is in sight), text
+//! ([`Image::draw_text`], in the embedded DejaVu Sans), layout ([`hstack`], [`vstack`],
+//! [`titled`]) and log-log line plots ([`loglog_plot`]).
 //!
-//! **May depend on** the `png` encoder and the standard library only. It depends on no
+//! **May depend on** the `png` encoder, `ab_glyph` (glyph outlines), `tiny-skia`
+//! (antialiased strokes), `plotters` (plot axes, colour-bar ticks) and the standard library.
+//! Triangles are rasterized here ([`rasterize_triangle`]): fields need each pixel's
+//! barycentric weights and meshes need each pixel centre owned by exactly one face. It depends on no
 //! other bhf crate: meshes come in as plain slices (`&[[usize; 3]]` faces, `&[[f64; 2]]` or
 //! `&[[f64; 3]]` positions). It does **no file I/O**: PNG bytes are returned and the caller
 //! writes them (atomically).
@@ -43,20 +47,21 @@ mod image;
 mod plane;
 mod plot;
 mod raster;
+mod stroke;
 mod surface;
 mod texture;
 mod view;
 
 pub use colorbar::{colorbar, format_tick};
-pub use colormap::Colormap;
+pub use colormap::{category_color, Colormap};
 pub use font::{text_size, GLYPH_HEIGHT, GLYPH_WIDTH};
 pub use image::{hstack, mix, titled, vstack, Image, Rgb, BLACK, WHITE};
 pub use plane::{
-    draw_checker_map, draw_edges, draw_face_field, draw_polyline, draw_scalar_field, CHECKER_DARK,
-    CHECKER_LIGHT, FLIP_RED, TINT_STRENGTH,
+    draw_checker_map, draw_edges, draw_face_field, draw_polyline, draw_scalar_field, draw_segments,
+    CHECKER_DARK, CHECKER_LIGHT, FLIP_RED, TINT_STRENGTH,
 };
 pub use plot::{loglog_plot, Series};
 pub use raster::rasterize_triangle;
-pub use surface::{render_textured_surface, Camera};
+pub use surface::{render_surface, render_textured_surface, Camera, SurfaceImage};
 pub use texture::{checker_texture, RasterTexture, TEXTURE_DARK, TEXTURE_LIGHT};
 pub use view::View2;

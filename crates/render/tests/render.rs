@@ -196,19 +196,21 @@ fn text_draws_inside_its_box_only() {
 
 #[test]
 fn every_required_character_has_a_glyph() {
-    let blank_box = {
-        let mut img = Image::new(5, 9, WHITE);
-        img.draw_text(0, 0, "\u{1}", BLACK, 1);
+    let draw = |text: &str| {
+        let (w, h) = text_size(text, 1);
+        let mut img = Image::new(w.max(1), h.max(1), WHITE);
+        img.draw_text(0, 0, text, BLACK, 1);
         img
     };
+    let blank_box = draw("\u{1}");
     for c in ('A'..='Z')
         .chain('a'..='z')
         .chain('0'..='9')
         .chain(".,:;-+=()/%|_#<>²μ".chars())
     {
-        let mut img = Image::new(5, 9, WHITE);
-        img.draw_text(0, 0, &c.to_string(), BLACK, 1);
-        assert!(img.pixels.contains(&BLACK), "{c:?} draws nothing");
+        let img = draw(&c.to_string());
+        // Antialiased glyphs of 12-pixel text: the stem of each reaches at least half ink.
+        assert!(img.pixels.iter().any(|p| p[0] < 128), "{c:?} draws nothing");
         assert_ne!(
             img, blank_box,
             "{c:?} falls back to the unknown-character box"
@@ -450,10 +452,13 @@ fn polyline_and_edges_ink_near_the_curve_only() {
     let mut img = Image::new(64, 64, WHITE);
     draw_edges(&mut img, &view, &triangles, &points, BLACK);
     // The diagonal runs through pixel centres x + y + 1 = 64 (view.to_pixel([0.5, 0.5]) is
-    // the corner (32, 32)): those pixels are fully inked.
+    // the corner (32, 32)): a 1-pixel band through a centre at 45° covers about 0.9 of the
+    // pixel (antialiased by area), and no more where both faces draw it.
     assert_eq!(view.to_pixel([0.5, 0.5]), [32.0, 32.0]);
-    assert_eq!(img.get(31, 32), Some(BLACK));
-    assert_eq!(img.get(20, 43), Some(BLACK));
+    for (x, y) in [(31, 32), (20, 43)] {
+        let p = img.get(x, y).unwrap();
+        assert!(p[0] < 40 && p[0] == p[1], "({x}, {y}): {p:?}");
+    }
     let q = view.to_pixel([0.75, 0.25]);
     assert_eq!(img.get(q[0] as usize, q[1] as usize), Some(WHITE));
 }
@@ -537,4 +542,45 @@ fn raster_texture_wraps_and_interpolates() {
     assert_eq!((demo.image().width, demo.image().height), (256, 256));
     let distinct: std::collections::HashSet<Rgb> = demo.image().pixels.iter().copied().collect();
     assert!(distinct.len() > 10);
+}
+
+#[test]
+fn render_surface_tells_what_is_in_sight_and_draws_only_that() {
+    // Two unit squares seen from above (+z): a near one over [0, 1]², z = 1, and a far one
+    // over [0, 2] × [0, 1], z = 0, sticking out to the right.
+    let positions = [
+        [0.0, 0.0, 1.0],
+        [1.0, 0.0, 1.0],
+        [1.0, 1.0, 1.0],
+        [0.0, 1.0, 1.0],
+        [0.0, 0.0, 0.0],
+        [2.0, 0.0, 0.0],
+        [2.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+    ];
+    let triangles = [[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]];
+    let near = [200, 0, 0];
+    let far = [0, 0, 200];
+    let shade = |face: usize, _w: [f64; 3]| Some(if face < 2 { near } else { far });
+    let plan = Camera {
+        azimuth_deg: -90.0,
+        elevation_deg: 90.0,
+    };
+    let mut view = render_surface(200, 100, &positions, &triangles, &shade, plan);
+    // Looking straight down the lighting factor is 1: the colours are the shade's.
+    let pixel = |view: &SurfaceImage, p: [f64; 3]| {
+        let [x, y] = view.to_pixel(p).map(|c| c as usize);
+        view.image.get(x, y)
+    };
+    assert_eq!(pixel(&view, [0.5, 0.5, 1.0]), Some(near));
+    assert_eq!(pixel(&view, [1.5, 0.5, 0.0]), Some(far));
+    assert!(view.visible([0.5, 0.5, 1.0]) && view.visible([1.5, 0.5, 0.0]));
+    assert!(!view.visible([0.5, 0.5, 0.0]), "under the near square");
+    assert!(!view.visible([5.0, 0.5, 0.0]), "outside the image");
+    // A line along y = 0.5 on the far square: drawn where it is in sight, not under the near
+    // square.
+    let line: Vec<[f64; 3]> = (0..=40).map(|k| [k as f64 * 0.05, 0.5, 0.0]).collect();
+    view.draw_polyline(&line, BLACK, 3.0);
+    assert_eq!(pixel(&view, [0.5, 0.5, 1.0]), Some(near));
+    assert_eq!(pixel(&view, [1.5, 0.5, 0.0]), Some(BLACK));
 }
