@@ -310,3 +310,37 @@ fn logs_redirected_to_a_file_carry_no_colour_escapes() {
         "colour escapes in a redirected log: {stderr:?}"
     );
 }
+
+#[test]
+fn a_map_is_written_as_gifti_and_an_unwritable_name_is_refused_by_its_own_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let grid = d.join("g.vtp");
+    let g = path_str(&grid);
+    let made = bhf(&["grid", "--n", "8", "--mu-of", "bump", "--output", g]);
+    assert!(made.status.success());
+    let gii = d.join("map.gii");
+    let out = bhf(&["reconstruct", "--input", g, "--output", path_str(&gii)]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let map = bhf_io::read_surface(&gii).unwrap();
+    assert_eq!((map.points.len(), map.triangles.len()), (81, 128));
+    assert_eq!(map.point_array("f").unwrap().components, 3);
+    assert_eq!(map.cell_array("mu").unwrap().components, 2);
+    super::assert_map_arrays(&map, &["mu", "abs_mu", "jacobian"]);
+    for (name, expect) in [
+        (
+            "map.vtu",
+            "writing .vtu is not supported; write .vtp, .vtk or .gii",
+        ),
+        ("sub/map.obj", "it must end in .vtp, .vtk or .gii"),
+    ] {
+        let path = d.join(name);
+        let out = bhf(&["reconstruct", "--input", g, "--output", path_str(&path)]);
+        assert_one_line(&out, &[path_str(&path), expect]);
+    }
+    assert_eq!(tree(d), ["g.vtp", "map.gii"]);
+}

@@ -20,7 +20,7 @@ impl IoError {
     /// on a terminal.
     pub fn new(path: &Path, problem: impl Into<String>) -> Self {
         IoError {
-            path: path.to_path_buf(),
+            path: crate::output_set::final_place(path),
             problem: escape_controls(&problem.into()),
         }
     }

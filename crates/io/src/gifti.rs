@@ -866,6 +866,18 @@ pub(crate) fn encode_surface(
     arrays: &[DataArray],
     metadata: &[(&str, &str)],
 ) -> Problem<Vec<u8>> {
+    encode_mesh(points, triangles, arrays, &[], metadata)
+}
+
+/// [`encode_surface`] with per-triangle arrays too (one tuple per triangle, after the
+/// per-vertex ones; read back as cell data).
+pub(crate) fn encode_mesh(
+    points: &[[f64; 3]],
+    triangles: &[[usize; 3]],
+    arrays: &[DataArray],
+    cell_arrays: &[DataArray],
+    metadata: &[(&str, &str)],
+) -> Problem<Vec<u8>> {
     let n = points.len();
     if n > i32::MAX as usize || triangles.len() > i32::MAX as usize {
         return Err(format!(
@@ -883,10 +895,13 @@ pub(crate) fn encode_surface(
         check_ids("triangle", t, tri, n)?;
     }
     check_point_arrays(arrays, n)?;
+    for a in cell_arrays {
+        check_array_length("cell", a, triangles.len())?;
+    }
 
     let coords: Vec<f32> = points.iter().flatten().map(|&c| c as f32).collect();
     let ids: Vec<i32> = triangles.iter().flatten().map(|&i| i as i32).collect();
-    let mut xml = header(2 + arrays.len(), metadata);
+    let mut xml = header(2 + arrays.len() + cell_arrays.len(), metadata);
     let identity = "<CoordinateSystemTransformMatrix>\n\
          <DataSpace><![CDATA[NIFTI_XFORM_UNKNOWN]]></DataSpace>\n\
          <TransformedSpace><![CDATA[NIFTI_XFORM_UNKNOWN]]></TransformedSpace>\n\
@@ -922,6 +937,7 @@ pub(crate) fn encode_surface(
         &id_bytes,
     )?;
     push_data_arrays(&mut xml, arrays, n)?;
+    push_data_arrays(&mut xml, cell_arrays, triangles.len())?;
     xml.push_str("</GIFTI>\n");
     Ok(xml.into_bytes())
 }

@@ -122,7 +122,15 @@ pub fn write_mesh_with_field_data(
     field: &[StringArray],
 ) -> Result<(), IoError> {
     let fail = |problem: String| IoError::new(path, problem);
-    let format = Format::from_path(path).map_err(fail)?;
+    if surface::is_gifti_name(path) {
+        if !field.is_empty() {
+            return Err(fail("string field data goes into .vtp files only".into()));
+        }
+        return surface::write_gifti_mesh(path, mesh);
+    }
+    let format = Format::from_path(path).map_err(|_| {
+        fail("cannot write a mesh file of this name: it must end in .vtp, .vtk or .gii".into())
+    })?;
     let bytes = vtk_write::encode(mesh, field, format).map_err(fail)?;
     write_atomic(path, &bytes)
 }

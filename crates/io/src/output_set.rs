@@ -20,6 +20,24 @@ fn live() -> MutexGuard<'static, Vec<PathBuf>> {
     LIVE.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
+/// Each live staging folder and the folder its files go to, so that a message about a staged
+/// file names the file's final place. Never held while `LIVE` is taken.
+static STAGED: Mutex<Vec<(PathBuf, PathBuf)>> = Mutex::new(Vec::new());
+
+fn staged() -> MutexGuard<'static, Vec<(PathBuf, PathBuf)>> {
+    STAGED
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// `path` as its user knows it: a path inside a live staging folder is given at its final place.
+pub(crate) fn final_place(path: &Path) -> PathBuf {
+    staged()
+        .iter()
+        .find_map(|(staging, dir)| path.strip_prefix(staging).ok().map(|rest| dir.join(rest)))
+        .unwrap_or_else(|| path.to_path_buf())
+}
+
 /// The files of one run, staged until [`commit`](OutputSet::commit).
 #[derive(Debug, Default)]
 pub struct OutputSet {
@@ -79,6 +97,9 @@ impl OutputSet {
             })?
             .keep();
         live.push(staging.clone());
+        // Shown as the user gave it: `map.vtp`, not `./map.vtp`.
+        let shown = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        staged().push((staging.clone(), shown));
         self.staging.push((dir.to_path_buf(), staging.clone()));
         Ok(staging)
     }
@@ -152,6 +173,7 @@ impl OutputSet {
         for (_, staging) in self.staging.drain(..) {
             let _ = std::fs::remove_dir_all(&staging);
             live.retain(|p| p != &staging);
+            staged().retain(|(s, _)| s != &staging);
         }
         for folder in self.created.drain(..).rev() {
             let _ = std::fs::remove_dir(&folder);

@@ -328,3 +328,30 @@ pub(crate) fn folder(path: &Path) -> &Path {
         _ => Path::new("."),
     }
 }
+
+/// Whether `path` names a GIFTI file (`.gii`, `.gii.gz`).
+pub(crate) fn is_gifti_name(path: &Path) -> bool {
+    let name = path.to_string_lossy().to_ascii_lowercase();
+    name.ends_with(".gii") || name.ends_with(".gii.gz")
+}
+
+/// A map or mesh as GIFTI: its points and triangles, every point array, and every cell array
+/// as a per-triangle array (polylines have no place in GIFTI and are refused).
+pub(crate) fn write_gifti_mesh(path: &Path, mesh: &MeshData) -> Result<(), IoError> {
+    let fail = |problem: String| IoError::new(path, problem);
+    if !mesh.lines.is_empty() {
+        return Err(fail(format!(
+            "{} polylines cannot be written to GIFTI; write .vtp",
+            mesh.lines.len()
+        )));
+    }
+    let xml = gifti::encode_mesh(
+        &mesh.points,
+        &mesh.triangles,
+        &mesh.point_data,
+        &mesh.cell_data,
+        &[],
+    )
+    .map_err(fail)?;
+    write_gifti_bytes(path, xml)
+}

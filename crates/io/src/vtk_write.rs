@@ -24,7 +24,7 @@ pub(crate) fn encode(mesh: &MeshData, field: &[StringArray], format: Format) -> 
         Format::Legacy => true,
         Format::XmlPolyData => false,
         Format::XmlUnstructuredGrid => {
-            return Err("writing .vtu is not supported; write .vtp or .vtk".into())
+            return Err("writing .vtu is not supported; write .vtp, .vtk or .gii".into())
         }
     };
     check_names(mesh, legacy)?;
