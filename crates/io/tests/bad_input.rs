@@ -56,7 +56,7 @@ fn unknown_or_missing_extension() {
     let err = read_error("mesh", b"");
     assert_problem(&err, "no extension");
     let err = write_mesh(Path::new("out.stl"), &sample_mesh()).unwrap_err();
-    assert_problem(&err, "unknown file extension '.stl'");
+    assert_problem(&err, "it must end in .vtp, .vtk or .gii");
 }
 
 #[test]
