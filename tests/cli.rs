@@ -4,6 +4,7 @@
 mod bad_input;
 mod docs;
 mod fuzz;
+mod inspect;
 mod sequence;
 
 use bhf_io::read_mesh;

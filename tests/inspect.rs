@@ -1,8 +1,7 @@
 //! End-to-end tests of `bhf inspect`: what it reports of the shipped fsaverage5 files, of a
 //! grid written by `bhf grid`, of a non-manifold mesh, and how it refuses a missing file.
 
-use std::path::Path;
-use std::process::{Command, Output};
+use super::{bhf, path_str};
 
 const PIAL: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -16,17 +15,6 @@ const THICK: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../../data/fsaverage5/thick_left.gii.gz"
 );
-
-fn bhf(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bhf"))
-        .args(args)
-        .output()
-        .expect("bhf runs")
-}
-
-fn path_str(p: &Path) -> &str {
-    p.to_str().expect("utf-8 temp path")
-}
 
 /// The JSON report of `bhf inspect FILE --json`, which must succeed.
 fn inspect_json(file: &str) -> serde_json::Value {

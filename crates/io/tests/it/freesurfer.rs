@@ -2,12 +2,10 @@
 //! (big-endian, as FreeSurfer writes them), read back through this crate and cross-checked
 //! with neuroformats' own readers.
 
-mod freesurfer_util;
-
 use std::path::{Path, PathBuf};
 
+use crate::freesurfer_util::{annot_bytes, curv_bytes, label_text, surface_bytes, Region};
 use bhf_io::{inspect_file, read_label, read_surface, read_vertex_data, ArrayInfo, FileInfo};
-use freesurfer_util::{annot_bytes, curv_bytes, label_text, surface_bytes, Region};
 
 fn write(dir: &Path, name: &str, content: &[u8]) -> PathBuf {
     let path = dir.join(name);
@@ -91,7 +89,7 @@ fn binary_surface_is_found_by_magic_whatever_its_name() {
 fn gzipped_surface_reads_too() {
     let dir = tempfile::tempdir().unwrap();
     let (points, triangles) = octahedron();
-    let gz = freesurfer_util::gzip(&surface_bytes(&points, &triangles));
+    let gz = crate::freesurfer_util::gzip(&surface_bytes(&points, &triangles));
     let path = write(dir.path(), "lh.white.gz", &gz);
     assert_eq!(read_surface(&path).unwrap().triangles, triangles);
     assert_eq!(
@@ -141,7 +139,7 @@ fn curv_files_give_one_array_named_after_the_file() {
     let gz = write(
         dir.path(),
         "lh.sulc.gz",
-        &freesurfer_util::gzip(&curv_bytes(&values, 8)),
+        &crate::freesurfer_util::gzip(&curv_bytes(&values, 8)),
     );
     assert_eq!(read_vertex_data(&gz).unwrap()[0].values.len(), 6);
 }

@@ -1,9 +1,7 @@
 //! Writing then reading gives back the same mesh, bit for bit, in both written formats.
 
-mod common;
-
+use crate::common::{assert_bit_identical, dir_entries, sample_mesh};
 use bhf_io::{read_mesh, write_mesh, DataArray, MeshData};
-use common::{assert_bit_identical, dir_entries, sample_mesh};
 
 fn round_trip(mesh: &MeshData, file_name: &str) -> MeshData {
     let dir = tempfile::tempdir().unwrap();

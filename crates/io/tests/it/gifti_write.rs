@@ -1,13 +1,11 @@
 //! write_gifti_surface: what it writes reads back through read_surface (and nibabel, when
 //! asked), and bad input writes nothing.
 
-mod common;
-
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
+use crate::common::dir_entries;
 use bhf_io::{inspect_file, read_surface, write_gifti_surface, ArrayInfo, DataArray};
-use common::dir_entries;
 
 /// A 3 × 3 grid flat map (z = 0), 8 triangles; every number exact in f32.
 fn flat_grid() -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {

@@ -1,12 +1,10 @@
 //! GIFTI reading against files written by hand in the test: all three encodings, both byte
 //! orders, row- and column-major, every supported data type, label and functional files.
 
-mod gifti_util;
-
 use std::path::{Path, PathBuf};
 
+use crate::gifti_util::{document, gzip, pointset, square, triangle, Array, Enc};
 use bhf_io::{inspect_file, read_surface, read_vertex_data, ArrayInfo};
-use gifti_util::{document, gzip, pointset, square, triangle, Array, Enc};
 
 fn write(dir: &Path, name: &str, content: &[u8]) -> PathBuf {
     let path = dir.join(name);

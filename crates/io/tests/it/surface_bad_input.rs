@@ -1,14 +1,11 @@
 //! Bad GIFTI and FreeSurfer input: every failure is an error naming the file and the problem,
 //! never a panic, for truncated, corrupt and unsupported files.
 
-mod freesurfer_util;
-mod gifti_util;
-
 use std::path::{Path, PathBuf};
 
+use crate::freesurfer_util::{annot_bytes, curv_bytes, label_text, surface_bytes, Region};
+use crate::gifti_util::{document, gzip, pointset, square, triangle, Array, Enc};
 use bhf_io::{inspect_file, read_label, read_surface, read_vertex_data, IoError};
-use freesurfer_util::{annot_bytes, curv_bytes, label_text, surface_bytes, Region};
-use gifti_util::{document, gzip, pointset, square, triangle, Array, Enc};
 
 fn write(dir: &Path, name: &str, content: &[u8]) -> PathBuf {
     let path = dir.join(name);
@@ -331,7 +328,7 @@ fn freesurfer_content_errors() {
     expect_error("x.annot", &old, vertex_data, "old-style colour table");
     expect_error(
         "x.annot",
-        &freesurfer_util::gzip(&annot_bytes(1, &[(0, 0)], &regions)),
+        &crate::freesurfer_util::gzip(&annot_bytes(1, &[(0, 0)], &regions)),
         vertex_data,
         "gzip-compressed annot",
     );

@@ -1,12 +1,10 @@
 //! Files written by VTK 9.7 itself (see fixtures/make_fixtures.py), in every encoding it
 //! offers: they must read to the same mesh, exactly.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 
+use crate::common::assert_bit_identical;
 use bhf_io::{read_mesh, write_mesh, MeshData};
-use common::assert_bit_identical;
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -1,7 +1,5 @@
 //! Hand-written ASCII legacy files, as other tools and people write them.
 
-mod common;
-
 use bhf_io::read_mesh;
 
 fn read_text(name: &str, text: &str) -> bhf_io::MeshData {

@@ -1,12 +1,10 @@
 //! Every bad input is an `Err` whose message names the file and the problem; no panics, and a
 //! failed write leaves nothing behind.
 
-mod common;
-
 use std::path::Path;
 
+use crate::common::{dir_entries, sample_mesh};
 use bhf_io::{read_mesh, write_atomic, write_mesh, DataArray, IoError};
-use common::{dir_entries, sample_mesh};
 
 /// Writes `content` to `name` in a fresh directory and reads it as a mesh, expecting failure.
 fn read_error(name: &str, content: &[u8]) -> IoError {
