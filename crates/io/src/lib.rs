@@ -21,7 +21,7 @@
 //!   [`write_gifti_surface_with_metadata`] with metadata such as `AnatomicalStructurePrimary`.
 //! * [`inspect_file`] tells what any of these files holds: format, encoding, counts, arrays.
 //!
-//! XML files are parsed and every file is encoded by vtkio 0.6.3, with its gaps filled here:
+//! XML files are parsed and every file is encoded by vtkio 0.7.0-rc2, with its gaps filled here:
 //! binary XML data is decoded by this crate (vtkio cannot read ParaView's default appended,
 //! zlib-compressed output), arrays vtkio drops silently become errors, and vtkio's panics on
 //! corrupt input are caught. Legacy files are parsed by this crate (versions 1.0 to 5.1, what

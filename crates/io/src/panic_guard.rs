@@ -1,6 +1,6 @@
 //! Turns panics inside vtkio into error messages.
 //!
-//! vtkio 0.6.3 indexes and unwraps freely while decoding (e.g. truncated appended data, a
+//! vtkio indexes and unwraps freely while decoding (e.g. truncated appended data, a
 //! `<Piece>` without `<Points>`), so a corrupt file can panic it. Those panics are caught and
 //! reported as a corrupt file. While vtkio runs on this thread the panic message is kept off
 //! stderr; panics elsewhere (other threads, later code) still reach the previous panic hook.

@@ -2,8 +2,8 @@
 //! `.vtk` (legacy, big-endian binary), coordinates as `f64`, values as `f64` or `i32`; and
 //! string field data, which vtkio cannot model, spliced into the `.vtp` text.
 //!
-//! Compression is never used: vtkio 0.6.3's compressed output is not in VTK's block format,
-//! and vtkio itself cannot read it back.
+//! Compression is never used: vtkio's compressed output (0.6.3; 0.7.0-rc2 cannot even read
+//! zlib data back) is not in VTK's block format.
 
 use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataArray as VtkArray, DataSet, ElementType, FieldArray,
@@ -141,9 +141,9 @@ fn to_model(mesh: &MeshData, legacy: bool) -> Vtk {
         // 4.2 is the last legacy version with the cell layout ParaView and vtkio share;
         // XML 1.0 is the first with the 64-bit headers vtkio writes.
         version: if legacy {
-            Version::new((4, 2))
+            Version::new_legacy(4, 2)
         } else {
-            Version::new((1, 0))
+            Version::new_xml(1, 0)
         },
         title: "bhf-stitch mesh".to_string(),
         // Legacy binary is big-endian by definition; XML states its order, so native is fine.

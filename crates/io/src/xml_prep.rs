@@ -1,11 +1,13 @@
-//! Rewrites a VTK XML file into the one binary form vtkio 0.6.3 decodes reliably: every
-//! binary `<DataArray>` inline, base64, uncompressed, with 64-bit headers.
+//! Rewrites a VTK XML file into the one binary form vtkio decodes reliably: every binary
+//! `<DataArray>` inline, base64, uncompressed, with 64-bit headers.
 //!
-//! vtkio alone fails on what VTK and ParaView write by default: raw appended data is read as
-//! XML text (any `<` byte breaks it), zlib data of more than one block (arrays over 32 KiB)
-//! decompresses to the first block only, compressed inline data is not decompressed at all,
-//! empty arrays (a polydata's empty `<Verts>`) panic or fail, a missing `header_type` is read
-//! as UInt64 instead of VTK's UInt32, and dataset `<FieldData>` is rejected. So this module
+//! vtkio alone fails on what VTK and ParaView write by default. 0.6.3 read raw appended data
+//! as XML text (any `<` byte broke it), decompressed zlib data of more than one block (arrays
+//! over 32 KiB) to the first block only and compressed inline data not at all; 0.7.0-rc2
+//! refuses raw appended data ("unknown variant `raw`") and panics on zlib data (measured on
+//! the VTK 9.7 fixtures of tests/fixtures). 0.6.3 also failed on empty arrays (a polydata's
+//! empty `<Verts>`), read a missing `header_type` as UInt64 instead of VTK's UInt32 and
+//! rejected dataset `<FieldData>` (not re-checked on 0.7.0-rc2). So this module
 //! decodes every binary array itself and hands vtkio a plain file. Along the way it records
 //! each point and cell array with its exact value count, since vtkio silently drops arrays
 //! whose length does not match.

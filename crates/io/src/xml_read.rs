@@ -88,7 +88,7 @@ fn lost_array(d: &DeclaredArray, n: usize) -> String {
         }
         _ => format!(
             "{kind} array '{name}' could not be decoded (corrupt data, or an encoding vtkio \
-             0.6.3 does not support)"
+             does not support)"
         ),
     }
 }
