@@ -344,3 +344,40 @@ fn a_map_is_written_as_gifti_and_an_unwritable_name_is_refused_by_its_own_path()
     }
     assert_eq!(tree(d), ["g.vtp", "map.gii"]);
 }
+
+#[test]
+fn a_nan_in_the_sulcal_depth_or_a_surface_of_another_mesh_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/fsaverage5");
+    let mut sulc =
+        bhf_io::read_vertex_data(Path::new(&format!("{data}/sulc_left.gii.gz"))).unwrap();
+    sulc[0].values[100] = f64::NAN;
+    let nan = d.join("sulc_nan.func.gii");
+    bhf_io::write_gifti_data(&nan, &sulc, 10242).unwrap();
+    let grid = d.join("grid.vtp");
+    let g = bhf_mesh::grid(4);
+    let mesh = bhf_io::MeshData {
+        points: g.positions().to_vec(),
+        triangles: g.faces().to_vec(),
+        ..Default::default()
+    };
+    bhf_io::write_mesh(&grid, &mesh).unwrap();
+    let cases = [
+        (
+            format!("{data}/sulc_left.gii.gz"),
+            nan,
+            "the value at vertex 100 is not a number",
+        ),
+        (format!("{data}/pial_left.gii.gz"), grid, "25 vertices, but"),
+    ];
+    for (from, to, expect) in cases {
+        let config = cortex_config(d, &[(from.as_str(), path_str(&to))]);
+        let out = bhf(&["run", path_str(&config)]);
+        assert_one_line(&out, &[path_str(&to), expect]);
+        assert!(
+            !d.join("out").exists(),
+            "{expect}: an output folder was made"
+        );
+    }
+}

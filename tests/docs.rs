@@ -289,3 +289,49 @@ fn no_link_in_the_readme_docs_or_code_leaves_the_repository() {
     }
     assert!(bad.is_empty(), "{bad:#?}");
 }
+
+/// Every `configs/NAME.toml` the README and docs name exists and is a valid config, and every
+/// `bhf COMMAND` they show is a command of the program.
+#[test]
+fn the_configs_and_commands_the_readme_shows_exist() {
+    let mut text = std::fs::read_to_string(root().join("README.md")).unwrap();
+    for doc in ["docs/method.md", "docs/config.md"] {
+        text += &std::fs::read_to_string(root().join(doc)).unwrap();
+    }
+    let mut configs = BTreeSet::new();
+    for part in text.split("configs/").skip(1) {
+        let name: String = part
+            .chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_' || *c == '.')
+            .collect();
+        if let Some(stem) = name.strip_suffix(".toml").or(name.strip_suffix(".toml.")) {
+            configs.insert(format!("{stem}.toml"));
+        }
+    }
+    assert!(configs.len() >= 8, "{configs:?}");
+    for name in &configs {
+        let text = std::fs::read_to_string(root().join("configs").join(name))
+            .unwrap_or_else(|e| panic!("configs/{name}: {e}"));
+        if let Err(e) = bhf_cli::config::Job::parse(&text) {
+            panic!("configs/{name}: {e}");
+        }
+    }
+    let mut commands = BTreeSet::new();
+    for part in text.split("`bhf ").skip(1) {
+        let word: String = part
+            .chars()
+            .take_while(|c| c.is_ascii_lowercase())
+            .collect();
+        if !word.is_empty() {
+            commands.insert(word);
+        }
+    }
+    assert!(commands.len() >= 8, "{commands:?}");
+    for command in &commands {
+        let out = super::bhf(&[command, "--help"]);
+        assert!(
+            out.status.success(),
+            "`bhf {command}` is in the README but not a command"
+        );
+    }
+}
