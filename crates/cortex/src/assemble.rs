@@ -4,7 +4,7 @@
 use crate::job::SurfaceKind;
 use crate::prepare::Prepared;
 use anyhow::{bail, Result};
-use bhf_inpaint::Initialization;
+use bhf_inpaint::{Initialization, PhaseSeconds};
 use bhf_mesh::{map_quality, MapQuality, TriMesh, C64};
 use bhf_stitch::{assemble, LocalSolution};
 use serde::Serialize;
@@ -25,6 +25,8 @@ pub struct Outcome {
     pub subproblem: Vec<Option<usize>>,
     pub bands: Vec<BandReport>,
     pub landmark_max_error: f64,
+    /// The bands' inpaintings' parts, summed over the bands.
+    pub band_seconds: PhaseSeconds,
 }
 
 /// The distortion of the flattening and of the map against each surface given.
@@ -76,6 +78,15 @@ pub fn assemble_map(prepared: &Prepared, solutions: &[LocalSolution]) -> Result<
             })
         })
         .collect();
+    let band_seconds = assembly
+        .bands
+        .iter()
+        .flatten()
+        .fold(PhaseSeconds::default(), |sum, b| PhaseSeconds {
+            fill_mu: sum.fill_mu + b.seconds.fill_mu,
+            flow: sum.flow + b.seconds.flow,
+            restore: sum.restore + b.seconds.restore,
+        });
     let map = assembly.map;
     let landmark_max_error = prepared
         .curves
@@ -90,6 +101,7 @@ pub fn assemble_map(prepared: &Prepared, solutions: &[LocalSolution]) -> Result<
         subproblem: assembly.subproblem,
         bands,
         landmark_max_error,
+        band_seconds,
     })
 }
 

@@ -5,6 +5,7 @@
 use crate::inputs::{shown, CurveInput, Inputs};
 use crate::job::{CortexJob, CurveTarget, Mode, SurfaceKind};
 use crate::subdivision::Subdivision;
+use crate::summary::{Stage, StageClock};
 use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{
@@ -14,7 +15,6 @@ use bhf_landmarks::{
 use bhf_mesh::{TriMesh, C64};
 use bhf_stitch::{plan, Plan, Subproblem, Unit};
 use serde::{Deserialize, Serialize};
-use std::time::Instant;
 
 /// What assembly needs of the first stage, as plain data (stored as `plan.bin`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -42,8 +42,8 @@ pub struct Prepared {
     pub curves: Vec<PlannedCurve>,
     pub plan: Plan,
     pub options: InpaintOptions,
-    /// Seconds of each step of this stage.
-    pub stages: Vec<(String, f64)>,
+    /// Seconds and peak memory of each step of this stage.
+    pub stages: Vec<Stage>,
 }
 
 /// Faces of the input surface the cut dropped besides the medial wall's.
@@ -98,12 +98,7 @@ impl Prepared {
 
 /// Cuts, flattens, traces, checks, targets and plans; returns the plain data and the units.
 pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)> {
-    let mut stages = Vec::new();
-    let mut clock = Instant::now();
-    let mut lap = |name: &str, clock: &mut Instant| {
-        stages.push((name.to_string(), clock.elapsed().as_secs_f64()));
-        *clock = Instant::now();
-    };
+    let mut clock = StageClock::new();
     let surfaces = surfaces_of(inputs);
     let flattened = job.flattened();
     let display = job.display.unwrap_or(flattened);
@@ -123,7 +118,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
         .1;
     let patch = cut(positions, inputs)
         .with_context(|| format!("{}: cannot cut the surface to a disk", inputs.surface))?;
-    lap("cut", &mut clock);
+    clock.lap("cut");
     let anchors = inputs
         .anchors
         .map(|[c, a]| -> Result<[usize; 2]> {
@@ -148,7 +143,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
         flat.quality.max_abs_mu,
         flat.repair.bad_faces
     );
-    lap("flatten", &mut clock);
+    clock.lap("flatten");
     let sulc: Vec<f64> = patch.original.iter().map(|&v| inputs.sulc[v]).collect();
     let curves = curves_on_patch(inputs, &patch, &sulc)?;
     check_curves(&patch.mesh, &curves).map_err(|e| {
@@ -188,7 +183,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
             polyline: polyline.iter().map(|z| [z.re, z.im]).collect(),
         })
         .collect();
-    lap("trace", &mut clock);
+    clock.lap("trace");
     let split = match job.mode {
         Mode::Single => Plan {
             subproblems: vec![Subproblem {
@@ -235,7 +230,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
             Unit::new(&patch.mesh, &flat.uv, s, &members)
         })
         .collect();
-    lap("plan", &mut clock);
+    clock.lap("plan");
     let prepared = Prepared {
         digest: inputs.digest,
         output_dir: shown(&job.output_dir),
@@ -268,7 +263,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
         curves: planned,
         plan: split,
         options: job.bands.inpaint_options(),
-        stages,
+        stages: clock.stages,
     };
     Ok((prepared, units))
 }

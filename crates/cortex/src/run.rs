@@ -6,7 +6,7 @@ use crate::inputs::read_inputs;
 use crate::job::CortexJob;
 use crate::outputs::write_outputs;
 use crate::prepare::{prepare, Prepared};
-use crate::summary::Summary;
+use crate::summary::{peak_resident_mb, Stage, StageClock, Summary};
 use anyhow::Result;
 use bhf_io::OutputSet;
 use bhf_stitch::{solve_units, LocalSolution};
@@ -31,11 +31,11 @@ pub fn run_keeping(
     outputs: &mut OutputSet,
     mut on_unit: impl FnMut(usize, f64),
 ) -> Result<(Prepared, Outcome, Summary)> {
-    let clock = Instant::now();
+    let mut read = StageClock::new();
     let inputs = read_inputs(job, config)?;
-    let read = clock.elapsed().as_secs_f64();
+    read.lap("read");
     let (mut prepared, units) = prepare(job, &inputs)?;
-    prepared.stages.insert(0, ("read".into(), read));
+    prepared.stages.splice(0..0, read.stages);
     let clock = Instant::now();
     let solutions = solve_units(&units, |s| on_unit(s.id, s.seconds))?;
     let solve = clock.elapsed().as_secs_f64();
@@ -45,7 +45,8 @@ pub fn run_keeping(
 }
 
 /// Everything after the solves: assembly, the checks, the distortion figures, the files in
-/// `output_dir` (staged in `outputs`), the summary. `solve` is the solves' seconds.
+/// `output_dir` (staged in `outputs`), the summary. `solve` is the solves' seconds (the
+/// process's peak memory so far is taken as theirs).
 pub fn finish(
     prepared: &Prepared,
     solutions: &[LocalSolution],
@@ -63,23 +64,37 @@ fn finish_keeping(
     output_dir: &Path,
     outputs: &mut OutputSet,
 ) -> Result<(Outcome, Summary)> {
-    let mut clock = Instant::now();
-    let lap = |clock: &mut Instant| {
-        let seconds = clock.elapsed().as_secs_f64();
-        *clock = Instant::now();
-        seconds
-    };
+    let mut clock = StageClock::new();
+    clock.stages.push(Stage {
+        name: "solve".into(),
+        seconds: solve,
+        peak_mb: peak_resident_mb(),
+    });
     let outcome = assemble_map(prepared, solutions)?;
-    let assemble = lap(&mut clock);
+    clock.lap("assemble");
+    let parts = outcome.band_seconds;
+    for (part, seconds) in [
+        ("fill_mu", parts.fill_mu),
+        ("flow", parts.flow),
+        ("restore", parts.restore),
+    ] {
+        clock.stages.push(Stage {
+            name: format!("assemble.{part}"),
+            seconds,
+            peak_mb: None,
+        });
+    }
     let distortion = measure(prepared, &outcome);
-    let measured = lap(&mut clock);
+    clock.lap("measure");
     let outputs = write_outputs(outputs, output_dir, prepared, &outcome)?;
-    let stages = vec![
-        ("solve".to_string(), solve),
-        ("assemble".to_string(), assemble),
-        ("measure".to_string(), measured),
-        ("write".to_string(), lap(&mut clock)),
-    ];
-    let summary = Summary::new(prepared, solutions, &outcome, &distortion, &stages, outputs);
+    clock.lap("write");
+    let summary = Summary::new(
+        prepared,
+        solutions,
+        &outcome,
+        &distortion,
+        &clock.stages,
+        outputs,
+    );
     Ok((outcome, summary))
 }

@@ -7,8 +7,9 @@ use crate::job::{Mode, SurfaceKind};
 use crate::prepare::{FlatteningReport, Prepared, TrimmedFaces};
 use bhf_mesh::MapQuality;
 use bhf_stitch::LocalSolution;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::time::Instant;
 
 #[derive(Debug, Serialize)]
 pub struct Summary {
@@ -28,7 +29,7 @@ pub struct Summary {
     pub subproblems: Vec<SubproblemSummary>,
     pub bands: Vec<BandReport>,
     pub map: MapSummary,
-    /// Seconds of each stage, in order.
+    /// Seconds and peak memory of each stage, in order ([`Stage`]).
     pub stages: Vec<Stage>,
     pub outputs: Vec<String>,
 }
@@ -78,10 +79,56 @@ pub struct Quality {
     pub flipped_faces: usize,
 }
 
-#[derive(Debug, Clone, Serialize)]
+/// One row of the stage table. The parts of `assemble` (`assemble.fill_mu`, `assemble.flow`,
+/// `assemble.restore`) are summed over the bands, which run in parallel: thread-seconds, not
+/// wall-clock, and without a peak of their own.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Stage {
     pub name: String,
     pub seconds: f64,
+    /// The process's peak resident memory by the end of this stage, in MB (10⁶ bytes). It is
+    /// a high-water mark (Linux's `VmHWM`) that cannot be reset: a stage's figure is the
+    /// largest reached so far, so it grows along the table. `None` where it cannot be read.
+    pub peak_mb: Option<f64>,
+}
+
+/// Times consecutive stages: each [`StageClock::lap`] closes one.
+pub struct StageClock {
+    clock: Instant,
+    pub stages: Vec<Stage>,
+}
+
+impl Default for StageClock {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl StageClock {
+    pub fn new() -> Self {
+        Self {
+            clock: Instant::now(),
+            stages: Vec::new(),
+        }
+    }
+
+    /// Closes the stage `name`, begun at the previous lap (or at the start).
+    pub fn lap(&mut self, name: &str) {
+        self.stages.push(Stage {
+            name: name.to_string(),
+            seconds: self.clock.elapsed().as_secs_f64(),
+            peak_mb: peak_resident_mb(),
+        });
+        self.clock = Instant::now();
+    }
+}
+
+/// The process's peak resident memory so far in MB, from `/proc/self/status` (`VmHWM`, kB).
+pub fn peak_resident_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0 / 1e6)
 }
 
 impl From<MapQuality> for Quality {
@@ -102,14 +149,14 @@ fn by_surface(q: &[(SurfaceKind, MapQuality)]) -> BTreeMap<&'static str, Quality
 }
 
 impl Summary {
-    /// The summary of a finished run; `stages` are the later stages' seconds, after the
-    /// first stage's own.
+    /// The summary of a finished run; `stages` are the later stages, after the first
+    /// stage's own.
     pub fn new(
         prepared: &Prepared,
         solutions: &[LocalSolution],
         outcome: &Outcome,
         distortion: &Distortion,
-        stages: &[(String, f64)],
+        stages: &[Stage],
         outputs: Vec<String>,
     ) -> Self {
         let mut curve_group = vec![0; prepared.curves.len()];
@@ -169,15 +216,7 @@ impl Summary {
                 gap_vertices: outcome.subproblem.iter().filter(|s| s.is_none()).count(),
                 distortion: by_surface(&distortion.map),
             },
-            stages: prepared
-                .stages
-                .iter()
-                .chain(stages)
-                .map(|(name, seconds)| Stage {
-                    name: name.clone(),
-                    seconds: *seconds,
-                })
-                .collect(),
+            stages: prepared.stages.iter().chain(stages).cloned().collect(),
             outputs,
         }
     }

@@ -10,14 +10,13 @@ use crate::inputs::{read_inputs, shown};
 use crate::job::CortexJob;
 use crate::prepare::{prepare, Prepared};
 use crate::run::finish;
-use crate::summary::{hex, Summary};
+use crate::summary::{hex, StageClock, Summary};
 use anyhow::{bail, Context, Result};
 use bhf_io::OutputSet;
 use bhf_stitch::codec::{self, Kind, PlanId, FORMAT_VERSION};
 use bhf_stitch::{solve_unit, LocalSolution, Unit};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// The manifest of a work folder.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -59,11 +58,11 @@ pub fn plan_to_dir(
     dir: &Path,
     outputs: &mut OutputSet,
 ) -> Result<Manifest> {
-    let clock = Instant::now();
+    let mut read = StageClock::new();
     let inputs = read_inputs(job, config)?;
-    let read = clock.elapsed().as_secs_f64();
+    read.lap("read");
     let (mut prepared, units) = prepare(job, &inputs)?;
-    prepared.stages.insert(0, ("read".into(), read));
+    prepared.stages.splice(0..0, read.stages);
     let id = prepared.digest;
     let plan = write_work(outputs, dir, "plan.bin", Kind::Plan, &id, &prepared)?;
     let units = units

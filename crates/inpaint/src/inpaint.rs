@@ -128,7 +128,15 @@ pub fn inpaint(
 ) -> Result<Inpainting, InpaintError> {
     let problem = Problem::new(mesh, f0, unknown, options)?;
     match options.solver {
-        Solver::Bhf => flow_inpainting(mesh, f0, None, problem, options, progress),
+        Solver::Bhf => flow_inpainting(
+            mesh,
+            f0,
+            None,
+            problem,
+            options,
+            progress,
+            &mut PhaseSeconds::default(),
+        ),
         Solver::Lbs => problem.linear_beltrami(mesh, f0)?.checked(),
     }
 }
@@ -144,11 +152,53 @@ pub fn inpaint_from(
     options: &InpaintOptions,
     progress: impl FnMut(&InpaintRecord),
 ) -> Result<Inpainting, InpaintError> {
+    inpaint_from_timed(mesh, f0, unknown, start, options, progress).map(|(result, _)| result)
+}
+
+/// Seconds an inpainting spent on each of its parts.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct PhaseSeconds {
+    /// The fill of the target μ.
+    pub fill_mu: f64,
+    /// The start and the flow steps.
+    pub flow: f64,
+    /// The restorer's factorizations and the restores of the known values.
+    pub restore: f64,
+}
+
+/// [`inpaint_from`], also returning the seconds of its parts.
+pub fn inpaint_from_timed(
+    mesh: &TriMesh,
+    f0: &[C64],
+    unknown: &[bool],
+    start: &[C64],
+    options: &InpaintOptions,
+    progress: impl FnMut(&InpaintRecord),
+) -> Result<(Inpainting, PhaseSeconds), InpaintError> {
+    let clock = Instant::now();
     let problem = Problem::new(mesh, f0, unknown, options)?;
-    match options.solver {
-        Solver::Bhf => flow_inpainting(mesh, f0, Some(start), problem, options, progress),
-        Solver::Lbs => problem.linear_beltrami(mesh, f0)?.checked(),
-    }
+    let mut seconds = PhaseSeconds {
+        fill_mu: clock.elapsed().as_secs_f64(),
+        ..PhaseSeconds::default()
+    };
+    let result = match options.solver {
+        Solver::Bhf => flow_inpainting(
+            mesh,
+            f0,
+            Some(start),
+            problem,
+            options,
+            progress,
+            &mut seconds,
+        )?,
+        Solver::Lbs => {
+            let clock = Instant::now();
+            let result = problem.linear_beltrami(mesh, f0)?.checked()?;
+            seconds.flow = clock.elapsed().as_secs_f64();
+            result
+        }
+    };
+    Ok((result, seconds))
 }
 
 /// The linear Beltrami solution of the inpainting problem: the target μ of [`inpaint`] (the
@@ -257,7 +307,8 @@ fn linear_beltrami_map(
 }
 
 /// Algorithm 1: flow steps from a diffeomorphic start, each followed by a restore of the known
-/// values, until the residual stalls.
+/// values, until the residual stalls. Adds the seconds of the flow and of the restores to
+/// `seconds`.
 fn flow_inpainting(
     mesh: &TriMesh,
     f0: &[C64],
@@ -265,6 +316,7 @@ fn flow_inpainting(
     problem: Problem,
     options: &InpaintOptions,
     mut progress: impl FnMut(&InpaintRecord),
+    seconds: &mut PhaseSeconds,
 ) -> Result<Inpainting, InpaintError> {
     let Problem {
         known,
@@ -272,7 +324,14 @@ fn flow_inpainting(
         target,
         fixed,
     } = problem;
+    let mut lap = Instant::now();
+    let spent = |lap: &mut Instant| {
+        let s = lap.elapsed().as_secs_f64();
+        *lap = Instant::now();
+        s
+    };
     let restorer = Restorer::new(mesh, &known)?;
+    seconds.restore += spent(&mut lap);
     let (mut f, initialization) = initial_map(
         mesh,
         f0,
@@ -296,11 +355,13 @@ fn flow_inpainting(
             options.step,
         );
         let drift = restorer.known_deviation(&f, f0);
+        seconds.flow += spent(&mut lap);
         let restore_fraction = if drift == 0.0 {
             1.0
         } else {
             restorer.restore(mesh, &mut f, f0)
         };
+        seconds.restore += spent(&mut lap);
         let next = mu_residual_l2(mesh, &f, &target);
         let record = InpaintRecord {
             iteration,

@@ -21,8 +21,8 @@ pub use baselines::{
 };
 pub use error::InpaintError;
 pub use inpaint::{
-    inpaint, inpaint_from, linear_beltrami_inpainting, Initialization, InpaintOptions,
-    InpaintRecord, Inpainting, LinearBeltramiInpainting,
+    inpaint, inpaint_from, inpaint_from_timed, linear_beltrami_inpainting, Initialization,
+    InpaintOptions, InpaintRecord, Inpainting, LinearBeltramiInpainting, PhaseSeconds,
 };
 pub use mu_fill::{fill_mu, MuFill, TvOptions};
 pub use restore::Restorer;

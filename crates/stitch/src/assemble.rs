@@ -11,7 +11,7 @@
 //! Outside the regions the map is the flattening: exactly as conformal to the anatomy.
 
 use crate::{LocalSolution, Plan};
-use bhf_inpaint::{inpaint_from, InpaintError, InpaintOptions, Inpainting};
+use bhf_inpaint::{inpaint_from_timed, InpaintError, InpaintOptions, Inpainting, PhaseSeconds};
 use bhf_mesh::{reindexed, MeshError, TriMesh, C64};
 use rayon::prelude::*;
 use thiserror::Error;
@@ -45,6 +45,7 @@ pub struct BandInpainting {
     pub vertices: usize,
     pub faces: usize,
     pub inpainting: Inpainting,
+    pub seconds: PhaseSeconds,
 }
 
 /// The flattening `uv` (`V`) of the patch `mesh` with each local solution placed on its
@@ -69,7 +70,7 @@ pub fn assemble(
             subproblem[v] = Some(sub.id);
         }
     }
-    let bands: Vec<Option<(Band, Inpainting)>> = plan
+    let bands: Vec<Option<(Band, Inpainting, PhaseSeconds)>> = plan
         .subproblems
         .par_iter()
         .map(|sub| {
@@ -79,16 +80,17 @@ pub fn assemble(
             let band =
                 Band::new(mesh, &sub.band_vertices).map_err(|e| StitchError::Band(sub.id, e))?;
             let f0: Vec<C64> = band.vertices.iter().map(|&v| placed[v]).collect();
-            let result = inpaint_from(&band.mesh, &f0, &band.unknown, &f0, options, |_| {})
-                .map_err(|e| StitchError::Inpaint(sub.id, e))?;
-            Ok(Some((band, result)))
+            let (result, seconds) =
+                inpaint_from_timed(&band.mesh, &f0, &band.unknown, &f0, options, |_| {})
+                    .map_err(|e| StitchError::Inpaint(sub.id, e))?;
+            Ok(Some((band, result, seconds)))
         })
         .collect::<Result<_, StitchError>>()?;
     let mut map = placed;
     let bands = bands
         .into_iter()
         .map(|band| {
-            band.map(|(band, inpainting)| {
+            band.map(|(band, inpainting, seconds)| {
                 for (i, &v) in band.vertices.iter().enumerate() {
                     if band.unknown[i] {
                         map[v] = inpainting.map[i];
@@ -98,6 +100,7 @@ pub fn assemble(
                     vertices: band.mesh.num_vertices(),
                     faces: band.mesh.num_faces(),
                     inpainting,
+                    seconds,
                 }
             })
         })
