@@ -107,23 +107,32 @@ pub fn flatten_to_disk(
     for &v in boundary {
         fixed[v] = true;
     }
-    let harmonic = DirichletSolver::new(&edges, &fixed)?;
-    let place = |angles: &[f64]| {
+    // The linear Beltrami solver with μ = 0 is the cotangent-weight harmonic one: one
+    // ordering and symbolic factorization serve the harmonic map and every rebuild, and one
+    // numeric factorization is held at a time.
+    let conformal = vec![C64::new(0.0, 0.0); mesh.num_faces()];
+    let mut solver = LinearBeltramiSolver::new(mesh, &conformal, &fixed)?;
+    let place = |solver: &LinearBeltramiSolver, angles: &[f64]| {
         let mut values = vec![C64::new(0.0, 0.0); mesh.num_vertices()];
         for (&v, &theta) in boundary.iter().zip(angles) {
             values[v] = C64::from_polar(1.0, theta);
         }
-        harmonic.solve(&values)
+        solver.solve(&values)
     };
-    let mut uv = place(&angles);
+    let mut uv = place(&solver, &angles);
     repair.bad_faces = bad_faces(mesh, &uv).len();
+    let mut harmonic = true;
     for _ in 0..RESPACING_ROUNDS {
-        let bad = rebuild_bad_faces(mesh, &mut uv, &fixed, &mut repair.rebuilds)?;
+        let before = repair.rebuilds;
+        let (rebuilt, bad) = rebuild_bad_faces(mesh, &mut uv, solver, &mut repair.rebuilds)?;
+        solver = rebuilt;
+        harmonic &= repair.rebuilds == before;
         if bad.is_empty() {
             if let Some([centre, axis]) = anchors {
                 normalize(&mut uv, centre, axis);
                 // The Möbius map moves the vertices a little: mend what it may have spoiled.
-                if !rebuild_bad_faces(mesh, &mut uv, &fixed, &mut repair.rebuilds)?.is_empty() {
+                let (_, bad) = rebuild_bad_faces(mesh, &mut uv, solver, &mut repair.rebuilds)?;
+                if !bad.is_empty() {
                     break;
                 }
             }
@@ -140,7 +149,11 @@ pub fn flatten_to_disk(
             break;
         }
         repair.respaced_boundary_vertices += respaced;
-        uv = place(&angles);
+        if !harmonic {
+            solver = solver.into_mu(mesh, &conformal)?;
+            harmonic = true;
+        }
+        uv = place(&solver, &angles);
     }
     Err(LandmarkError::FlatteningDegenerate(
         bad_faces(mesh, &uv).len(),
@@ -176,28 +189,31 @@ pub(crate) fn bad_faces(mesh: &TriMesh, f: &[C64]) -> Vec<usize> {
     (0..d.len()).filter(|&t| !(jacobians[t] > floor)).collect()
 }
 
-/// Up to [`REBUILDS_PER_ROUND`] linear Beltrami rebuilds of `f` under its values at `fixed`,
-/// each with the bad faces' `|μ|` lowered to [`REPAIRED_ABS_MU`]; returns the faces still
-/// bad.
+/// Up to [`REBUILDS_PER_ROUND`] linear Beltrami rebuilds of `f` under its values at the
+/// fixed vertices of `solver`, each with the bad faces' `|μ|` lowered to
+/// [`REPAIRED_ABS_MU`]; returns the solver (refactored with the last μ used) and the faces
+/// still bad.
 fn rebuild_bad_faces(
     mesh: &TriMesh,
     f: &mut Vec<C64>,
-    fixed: &[bool],
+    mut solver: LinearBeltramiSolver,
     rebuilds: &mut usize,
-) -> Result<Vec<usize>, LandmarkError> {
+) -> Result<(LinearBeltramiSolver, Vec<usize>), LandmarkError> {
     for _ in 0..REBUILDS_PER_ROUND {
         let bad = bad_faces(mesh, f);
         if bad.is_empty() {
-            return Ok(bad);
+            return Ok((solver, bad));
         }
         let mut mu: Vec<C64> = differentials(mesh, f).iter().map(|d| d.mu()).collect();
         for &t in &bad {
             mu[t] = lowered(mu[t]);
         }
-        *f = LinearBeltramiSolver::new(mesh, &mu, fixed)?.solve(f);
+        solver = solver.into_mu(mesh, &mu)?;
+        *f = solver.solve(f);
         *rebuilds += 1;
     }
-    Ok(bad_faces(mesh, f))
+    let bad = bad_faces(mesh, f);
+    Ok((solver, bad))
 }
 
 /// `μ` with its modulus set to [`REPAIRED_ABS_MU`] (0 where its direction is undefined).

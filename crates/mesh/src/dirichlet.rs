@@ -70,6 +70,26 @@ impl DirichletSolver {
     /// The solver of the same graph and fixed nodes with new weights: `edges` must list the
     /// same `(a, b)` pairs in the same order as the ones this solver was built from.
     pub fn reweighted(&self, edges: &[(usize, usize, f64)]) -> Result<Self, DirichletError> {
+        self.check_same_graph(edges)?;
+        Self::factor(self.free_index.clone(), Arc::clone(&self.pattern), edges)
+    }
+
+    /// [`DirichletSolver::reweighted`] in place of this solver: its numeric factorization is
+    /// freed before the new one is made, so only one is ever held (on a large mesh each is
+    /// hundreds of MB).
+    pub fn into_reweighted(self, edges: &[(usize, usize, f64)]) -> Result<Self, DirichletError> {
+        self.check_same_graph(edges)?;
+        let Self {
+            free_index,
+            pattern,
+            llt,
+            ..
+        } = self;
+        drop(llt);
+        Self::factor(free_index, pattern, edges)
+    }
+
+    fn check_same_graph(&self, edges: &[(usize, usize, f64)]) -> Result<(), DirichletError> {
         assert!(
             edges.len() == self.pattern.edges.len()
                 && edges
@@ -78,8 +98,7 @@ impl DirichletSolver {
                     .all(|(&(a, b, _), &[pa, pb])| (a, b) == (pa, pb)),
             "reweighted needs the edges the solver was built from"
         );
-        check_weights(edges)?;
-        Self::factor(self.free_index.clone(), Arc::clone(&self.pattern), edges)
+        check_weights(edges)
     }
 
     /// The numeric factorization of the free block with the weights of `edges`.
@@ -228,6 +247,16 @@ mod tests {
         assert!(
             (reused[4] - first.solve(&values)[4]).norm() > 1e-3,
             "the weights matter"
+        );
+        let in_place = first
+            .reweighted(&edges)
+            .unwrap()
+            .into_reweighted(&heavier)
+            .unwrap();
+        assert_eq!(
+            in_place.solve(&values),
+            reused,
+            "in place or not, the same bits"
         );
         let bad: Vec<_> = edges.iter().map(|&(a, b, _)| (a, b, f64::NAN)).collect();
         assert!(matches!(

@@ -58,6 +58,14 @@ impl LinearBeltramiSolver {
         })
     }
 
+    /// [`LinearBeltramiSolver::with_mu`] in place of this solver, holding one numeric
+    /// factorization at a time.
+    pub fn into_mu(self, mesh: &TriMesh, mu: &[C64]) -> Result<Self, DirichletError> {
+        Ok(Self {
+            solver: self.solver.into_reweighted(&beltrami_weights(mesh, mu))?,
+        })
+    }
+
     /// The map: `values` on the fixed vertices (`V`, others ignored), solved elsewhere.
     pub fn solve(&self, values: &[C64]) -> Vec<C64> {
         self.solver.solve(values)
