@@ -136,11 +136,26 @@ impl DirichletSolver {
     /// The solution: `values` at the fixed nodes (`N`, other entries ignored) extended to
     /// the free nodes. Returns all `N` values, fixed ones copied.
     pub fn solve(&self, values: &[C64]) -> Vec<C64> {
+        self.solve_with_sources(values, None)
+    }
+
+    /// The minimizer of `Σ_e w_e |x_a − x_b|² − 2 Re Σ_i conj(s_i) x_i` over the free nodes:
+    /// [`DirichletSolver::solve`] with `sources` (`N`, fixed nodes' entries ignored) added to
+    /// the right-hand side, `L_ff x_f = s_f − L_fk x_k`.
+    pub fn solve_with_sources(&self, values: &[C64], sources: Option<&[C64]>) -> Vec<C64> {
         let mut rhs = Mat::<f64>::zeros(self.boundary.len(), 2);
         for (fi, couplings) in self.boundary.iter().enumerate() {
             let s: C64 = couplings.iter().map(|&(j, w)| w * values[j]).sum();
             rhs[(fi, 0)] = s.re;
             rhs[(fi, 1)] = s.im;
+        }
+        if let Some(sources) = sources {
+            for (node, fi) in self.free_index.iter().enumerate() {
+                if let Some(fi) = *fi {
+                    rhs[(fi, 0)] += sources[node].re;
+                    rhs[(fi, 1)] += sources[node].im;
+                }
+            }
         }
         let x = self.llt.solve(&rhs);
         let mut out = values.to_vec();
