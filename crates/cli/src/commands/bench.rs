@@ -1,5 +1,6 @@
 //! `bhf bench`: wall-clock time of one BHF direction (dense and fast) on regular grids and of
-//! Algorithm 2 end to end, every row measured in the same run, so ratios can be read off.
+//! Algorithm 2 end to end, every row measured in the same run, so ratios can be read off; with
+//! `--cortex`, the main job's stage table instead, per subdivision level and thread count.
 
 use anyhow::{ensure, Context, Result};
 use bhf_flow::{flow_direction_with, CauchyOptions, FastOptions, FixedPoints, Method};
@@ -48,6 +49,17 @@ pub struct BenchArgs {
     /// Print one JSON object per row instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// A main-job config (`job = "cortex"`): time its stages instead of the grid rows. Its
+    /// outputs go to a scratch folder and are removed.
+    #[arg(long)]
+    pub cortex: Option<PathBuf>,
+    /// Subdivision steps of the `--cortex` rows (default: the config's).
+    #[arg(long, value_delimiter = ',')]
+    pub subdivide: Vec<usize>,
+    /// Runs of every `--cortex` case, interleaved across the cases; each case shows its
+    /// fastest run.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: usize,
 }
 
 #[derive(Debug, Serialize)]
@@ -66,6 +78,9 @@ struct Row {
 }
 
 pub fn run(args: &BenchArgs) -> Result<()> {
+    if let Some(config) = &args.cortex {
+        return cortex_rows(args, config);
+    }
     ensure!(
         args.sizes.iter().all(|&s| s >= 3 && s % 2 == 1),
         "--sizes must be odd numbers ≥ 3"
@@ -403,4 +418,112 @@ impl Table {
             speedup
         );
     }
+}
+
+/// One stage of one `--cortex` case.
+#[derive(Debug, Serialize)]
+struct StageRow {
+    case: String,
+    threads: usize,
+    stage: String,
+    seconds: f64,
+    peak_mb: Option<f64>,
+}
+
+/// The stage table of the main job in `config`, per subdivision level and thread count: the
+/// fastest of `--repeat` runs, the runs of all cases interleaved so that a busy machine slows
+/// them alike. The peak memory is reset between runs (Linux `clear_refs`), so each run's
+/// stages show its own high-water mark.
+fn cortex_rows(args: &BenchArgs, config: &Path) -> Result<()> {
+    let (job, text) = crate::config::read_job(config)?;
+    let crate::config::Job::Cortex(job) = job else {
+        anyhow::bail!(
+            "{}: --cortex needs a main-job config (job = \"cortex\")",
+            config.display()
+        );
+    };
+    ensure!(args.repeat > 0, "--repeat must be ≥ 1");
+    let levels = if args.subdivide.is_empty() {
+        vec![job.subdivide]
+    } else {
+        args.subdivide.clone()
+    };
+    let threads = if args.thread_counts.is_empty() {
+        vec![rayon::current_num_threads()]
+    } else {
+        args.thread_counts.clone()
+    };
+    ensure!(
+        threads.iter().all(|&t| t > 0),
+        "--thread-counts must be ≥ 1"
+    );
+    let scratch = std::env::temp_dir().join(format!("bhf-bench-cortex-{}", std::process::id()));
+    let cases: Vec<(usize, usize)> = levels
+        .iter()
+        .flat_map(|&l| threads.iter().map(move |&t| (l, t)))
+        .collect();
+    let mut best: Vec<Option<(f64, Vec<bhf_cortex::Stage>, usize)>> = vec![None; cases.len()];
+    for _ in 0..args.repeat {
+        for (k, &(level, t)) in cases.iter().enumerate() {
+            let mut case_job = (*job).clone();
+            case_job.subdivide = level;
+            case_job.output_dir = scratch.join(format!("s{level}-t{t}"));
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
+            reset_peak_memory();
+            let clock = Instant::now();
+            // Not committed: the staged outputs are removed when `outputs` drops.
+            let mut outputs = bhf_io::OutputSet::new();
+            let summary = pool
+                .install(|| bhf_cortex::run(&case_job, text.as_bytes(), &mut outputs, |_, _| {}))?;
+            let seconds = clock.elapsed().as_secs_f64();
+            drop(outputs);
+            if best[k].as_ref().is_none_or(|(s, _, _)| seconds < *s) {
+                best[k] = Some((seconds, summary.stages, summary.patch_vertices));
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
+    if !args.json {
+        println!(
+            "{:<28} {:>3} {:<18} {:>9} {:>9}",
+            "case", "thr", "stage", "seconds", "peak MB"
+        );
+    }
+    for (&(level, t), found) in cases.iter().zip(best) {
+        let (total, stages, vertices) = found.expect("at least one run");
+        let case = format!("cortex subdivide={level} ({vertices} v)");
+        let peak = stages
+            .iter()
+            .filter_map(|s| s.peak_mb)
+            .fold(None, |m: Option<f64>, p| Some(m.map_or(p, |m| m.max(p))));
+        let rows = stages
+            .into_iter()
+            .map(|s| (s.name, s.seconds, s.peak_mb))
+            .chain([("total".to_string(), total, peak)]);
+        for (stage, seconds, peak_mb) in rows {
+            let row = StageRow {
+                case: case.clone(),
+                threads: t,
+                stage,
+                seconds,
+                peak_mb,
+            };
+            if args.json {
+                println!("{}", serde_json::to_string(&row)?);
+            } else {
+                let peak = row.peak_mb.map_or("-".into(), |p| format!("{p:.0}"));
+                println!(
+                    "{:<28} {:>3} {:<18} {:>9.3} {:>9}",
+                    row.case, row.threads, row.stage, row.seconds, peak
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Resets the process's peak resident memory to its current size (Linux ≥ 4.0; elsewhere
+/// nothing happens and the peaks carry over from earlier runs).
+fn reset_peak_memory() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
 }
