@@ -432,10 +432,11 @@ struct StageRow {
 
 /// The stage table of the main job in `config`, per subdivision level and thread count: the
 /// fastest of `--repeat` runs, the runs of all cases interleaved so that a busy machine slows
-/// them alike. The peak memory is reset between runs (Linux `clear_refs`), so each run's
-/// stages show its own high-water mark.
+/// them alike. Each run is a `bhf --threads T run` of its own (a copy of the config with its
+/// `subdivide` and `output_dir` changed, outputs in a scratch folder), so that its peak
+/// memory is its own.
 fn cortex_rows(args: &BenchArgs, config: &Path) -> Result<()> {
-    let (job, text) = crate::config::read_job(config)?;
+    let (job, _) = crate::config::read_job(config)?;
     let crate::config::Job::Cortex(job) = job else {
         anyhow::bail!(
             "{}: --cortex needs a main-job config (job = \"cortex\")",
@@ -457,49 +458,88 @@ fn cortex_rows(args: &BenchArgs, config: &Path) -> Result<()> {
         threads.iter().all(|&t| t > 0),
         "--thread-counts must be ≥ 1"
     );
+    let text = std::fs::read_to_string(config)
+        .with_context(|| format!("{}: cannot read the config", config.display()))?;
+    let table: toml::Table = text
+        .parse()
+        .with_context(|| format!("{}: not TOML", config.display()))?;
     let scratch = std::env::temp_dir().join(format!("bhf-bench-cortex-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch)
+        .with_context(|| format!("{}: cannot make the scratch folder", scratch.display()))?;
+    let result = cortex_cases(args, &table, &levels, &threads, &scratch);
+    let _ = std::fs::remove_dir_all(&scratch);
+    result
+}
+
+/// The runs of [`cortex_rows`] in `scratch`, and their table.
+fn cortex_cases(
+    args: &BenchArgs,
+    table: &toml::Table,
+    levels: &[usize],
+    threads: &[usize],
+    scratch: &Path,
+) -> Result<()> {
     let cases: Vec<(usize, usize)> = levels
         .iter()
         .flat_map(|&l| threads.iter().map(move |&t| (l, t)))
         .collect();
-    let mut best: Vec<Option<(f64, Vec<bhf_cortex::Stage>, usize)>> = vec![None; cases.len()];
+    let mut best: Vec<Option<(f64, serde_json::Value)>> = vec![None; cases.len()];
     for _ in 0..args.repeat {
         for (k, &(level, t)) in cases.iter().enumerate() {
-            let mut case_job = (*job).clone();
-            case_job.subdivide = level;
-            case_job.output_dir = scratch.join(format!("s{level}-t{t}"));
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
-            reset_peak_memory();
+            let dir = scratch.join(format!("s{level}-t{t}"));
+            let mut case = table.clone();
+            case.insert("subdivide".into(), toml::Value::Integer(level as i64));
+            case.insert(
+                "output_dir".into(),
+                toml::Value::String(dir.to_string_lossy().into_owned()),
+            );
+            let case_config = scratch.join(format!("s{level}-t{t}.toml"));
+            std::fs::write(&case_config, toml::to_string(&case)?)?;
             let clock = Instant::now();
-            // Not committed: the staged outputs are removed when `outputs` drops.
-            let mut outputs = bhf_io::OutputSet::new();
-            let summary = pool
-                .install(|| bhf_cortex::run(&case_job, text.as_bytes(), &mut outputs, |_, _| {}))?;
+            let status = std::process::Command::new(std::env::current_exe()?)
+                .args(["--threads", &t.to_string(), "run"])
+                .arg(&case_config)
+                .stdout(std::process::Stdio::null())
+                .status()?;
             let seconds = clock.elapsed().as_secs_f64();
-            drop(outputs);
-            if best[k].as_ref().is_none_or(|(s, _, _)| seconds < *s) {
-                best[k] = Some((seconds, summary.stages, summary.patch_vertices));
+            ensure!(
+                status.success(),
+                "the run of subdivide = {level} on {t} threads failed"
+            );
+            let summary: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(dir.join("summary.json"))?)?;
+            if best[k].as_ref().is_none_or(|(s, _)| seconds < *s) {
+                best[k] = Some((seconds, summary));
             }
         }
     }
-    let _ = std::fs::remove_dir_all(&scratch);
     if !args.json {
         println!(
-            "{:<28} {:>3} {:<18} {:>9} {:>9}",
+            "{:<30} {:>3} {:<18} {:>9} {:>9}",
             "case", "thr", "stage", "seconds", "peak MB"
         );
     }
     for (&(level, t), found) in cases.iter().zip(best) {
-        let (total, stages, vertices) = found.expect("at least one run");
-        let case = format!("cortex subdivide={level} ({vertices} v)");
+        let (total, summary) = found.expect("at least one run");
+        let case = format!(
+            "cortex subdivide={level} ({} v)",
+            summary["patch_vertices"].as_u64().unwrap_or(0)
+        );
+        let stages = summary["stages"].as_array().cloned().unwrap_or_default();
         let peak = stages
             .iter()
-            .filter_map(|s| s.peak_mb)
-            .fold(None, |m: Option<f64>, p| Some(m.map_or(p, |m| m.max(p))));
+            .filter_map(|s| s["peak_mb"].as_f64())
+            .reduce(f64::max);
         let rows = stages
-            .into_iter()
-            .map(|s| (s.name, s.seconds, s.peak_mb))
-            .chain([("total".to_string(), total, peak)]);
+            .iter()
+            .map(|s| {
+                (
+                    s["name"].as_str().unwrap_or("?").to_string(),
+                    s["seconds"].as_f64().unwrap_or(f64::NAN),
+                    s["peak_mb"].as_f64(),
+                )
+            })
+            .chain([("total (process)".to_string(), total, peak)]);
         for (stage, seconds, peak_mb) in rows {
             let row = StageRow {
                 case: case.clone(),
@@ -513,17 +553,11 @@ fn cortex_rows(args: &BenchArgs, config: &Path) -> Result<()> {
             } else {
                 let peak = row.peak_mb.map_or("-".into(), |p| format!("{p:.0}"));
                 println!(
-                    "{:<28} {:>3} {:<18} {:>9.3} {:>9}",
+                    "{:<30} {:>3} {:<18} {:>9.3} {:>9}",
                     row.case, row.threads, row.stage, row.seconds, peak
                 );
             }
         }
     }
     Ok(())
-}
-
-/// Resets the process's peak resident memory to its current size (Linux ≥ 4.0; elsewhere
-/// nothing happens and the peaks carry over from earlier runs).
-fn reset_peak_memory() {
-    let _ = std::fs::write("/proc/self/clear_refs", "5");
 }
