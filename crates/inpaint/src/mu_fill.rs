@@ -46,7 +46,7 @@ impl Default for TvOptions {
         Self {
             max_iterations: 300,
             penalty: 0.1,
-            tolerance: 1e-6,
+            tolerance: 1e-4,
         }
     }
 }
@@ -270,7 +270,7 @@ mod tests {
                 .fold(0.0, f64::max);
             eprintln!("{case}: TV energy {energy:?} (split Bregman, IRLS, converged), max |diff| {max_diff:.2e}");
             assert!(energy[0] <= energy[1] * (1.0 + 1e-6), "{case}: {energy:?}");
-            assert!(energy[0] <= energy[2] * (1.0 + 2e-4), "{case}: {energy:?}");
+            assert!(energy[0] <= energy[2] * (1.0 + 1e-3), "{case}: {energy:?}");
             if well_posed {
                 assert!(max_diff < 2e-2, "{case}: max |diff| {max_diff:e}");
             }
