@@ -39,6 +39,8 @@ pub fn run_keeping(
     let clock = Instant::now();
     let solutions = solve_units(&units, |s| on_unit(s.id, s.seconds))?;
     let solve = clock.elapsed().as_secs_f64();
+    // Not needed any more: assembly and the files take the most memory, so free these first.
+    drop((units, inputs));
     let (outcome, summary) =
         finish_keeping(&prepared, &solutions, solve, &job.output_dir, outputs)?;
     Ok((prepared, outcome, summary))

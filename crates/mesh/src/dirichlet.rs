@@ -40,9 +40,10 @@ struct Pattern {
     edges: Vec<[usize; 2]>,
     matrix: SymbolicSparseColMat<usize>,
     /// Per edge: the stored entries it adds `+w` to (diagonals of its free ends) and `−w` to
-    /// (the two off-diagonal entries when both ends are free).
-    plus: Vec<[Option<usize>; 2]>,
-    minus: Vec<[Option<usize>; 2]>,
+    /// (the two off-diagonal entries when both ends are free); [`NO_SLOT`] where there is none.
+    /// Plain indices, not `Option`s: half the memory, which on a large mesh is tens of MB.
+    plus: Vec<[usize; 2]>,
+    minus: Vec<[usize; 2]>,
     symbolic: SymbolicLlt<usize>,
 }
 
@@ -110,11 +111,11 @@ impl DirichletSolver {
         let mut values = vec![0.0; pattern.matrix.compute_nnz()];
         let mut boundary = vec![Vec::new(); count_free(&free_index)];
         for (e, &(a, b, w)) in edges.iter().enumerate() {
-            for slot in pattern.plus[e].iter().flatten() {
-                values[*slot] += w;
+            for &slot in pattern.plus[e].iter().filter(|&&s| s != NO_SLOT) {
+                values[slot] += w;
             }
-            for slot in pattern.minus[e].iter().flatten() {
-                values[*slot] -= w;
+            for &slot in pattern.minus[e].iter().filter(|&&s| s != NO_SLOT) {
+                values[slot] -= w;
             }
             for (i, j) in [(a, b), (b, a)] {
                 if let (Some(fi), None) = (free_index[i], free_index[j]) {
@@ -179,6 +180,9 @@ fn count_free(free_index: &[Option<usize>]) -> usize {
     free_index.iter().filter(|f| f.is_some()).count()
 }
 
+/// No stored entry.
+const NO_SLOT: usize = usize::MAX;
+
 impl Pattern {
     fn new(
         edges: &[(usize, usize, f64)],
@@ -197,14 +201,15 @@ impl Pattern {
             }
         }
         let csc: sprs::CsMat<f64> = triplets.to_csc();
-        let slot = |i: usize, j: usize| csc.nnz_index(i, j).map(|n| n.0);
+        let slot = |i: usize, j: usize| csc.nnz_index(i, j).map_or(NO_SLOT, |n| n.0);
+        let diagonal = |f: Option<usize>| f.map_or(NO_SLOT, |f| slot(f, f));
         let (mut plus, mut minus) = (Vec::with_capacity(edges.len()), Vec::new());
         for &(a, b, _) in edges {
             let (fa, fb) = (free_index[a], free_index[b]);
-            plus.push([fa.and_then(|f| slot(f, f)), fb.and_then(|f| slot(f, f))]);
+            plus.push([diagonal(fa), diagonal(fb)]);
             minus.push(match (fa, fb) {
                 (Some(fa), Some(fb)) => [slot(fa, fb), slot(fb, fa)],
-                _ => [None, None],
+                _ => [NO_SLOT; 2],
             });
         }
         let matrix = SymbolicSparseColMat::new_checked(
