@@ -18,8 +18,7 @@
 
 use crate::LandmarkError;
 use bhf_mesh::{
-    cotan_weights, differentials, map_quality, DirichletSolver, LinearBeltramiSolver, MapQuality,
-    TriMesh, C64,
+    cotan_weights, differentials, map_quality, LinearBeltramiSolver, MapQuality, TriMesh, C64,
 };
 use std::f64::consts::PI;
 
@@ -100,18 +99,19 @@ pub fn flatten_to_disk(
         .zip(cotan_weights(mesh))
         .map(|(&[a, b], w)| (a, b, w))
         .collect();
-    let mut repair = FlatteningRepair::default();
-    let (mut angles, floored) = boundary_angles(mesh.num_vertices(), &edges, boundary, centre)?;
-    repair.floored_boundary_vertices = floored;
     let mut fixed = vec![false; mesh.num_vertices()];
     for &v in boundary {
         fixed[v] = true;
     }
     // The linear Beltrami solver with μ = 0 is the cotangent-weight harmonic one: one
-    // ordering and symbolic factorization serve the harmonic map and every rebuild, and one
-    // numeric factorization is held at a time.
+    // ordering and symbolic factorization serve the Green's function, the harmonic map and
+    // every rebuild, and one numeric factorization is held at a time.
     let conformal = vec![C64::new(0.0, 0.0); mesh.num_faces()];
     let mut solver = LinearBeltramiSolver::new(mesh, &conformal, &fixed)?;
+    let mut repair = FlatteningRepair::default();
+    let (mut angles, floored) =
+        boundary_angles(mesh.num_vertices(), &solver, &edges, boundary, centre);
+    repair.floored_boundary_vertices = floored;
     let place = |solver: &LinearBeltramiSolver, angles: &[f64]| {
         let mut values = vec![C64::new(0.0, 0.0); mesh.num_vertices()];
         for (&v, &theta) in boundary.iter().zip(angles) {
@@ -292,22 +292,20 @@ fn respace_boundary(
 /// Angles of the boundary vertices (in loop order) from the harmonic measure seen from
 /// `centre`: the flux of the discrete Green's function out through each boundary vertex, at
 /// least [`MIN_BOUNDARY_SHARE`] of the mean. Also returns how many vertices got that floor.
+/// `harmonic` is the Dirichlet solver of the cotangent Laplacian `edges` with the boundary
+/// fixed.
 fn boundary_angles(
     n: usize,
+    harmonic: &LinearBeltramiSolver,
     edges: &[(usize, usize, f64)],
     boundary: &[usize],
     centre: usize,
-) -> Result<(Vec<f64>, usize), LandmarkError> {
-    let mut fixed = vec![false; n];
-    let mut values = vec![C64::new(0.0, 0.0); n];
-    for &v in boundary {
-        fixed[v] = true;
-    }
-    // Holding the pole at 1 makes the solution harmonic everywhere else: a multiple of the
-    // Green's function, which is all the normalized measure needs.
-    fixed[centre] = true;
-    values[centre] = C64::new(1.0, 0.0);
-    let green = DirichletSolver::new(edges, &fixed)?.solve(&values);
+) -> (Vec<f64>, usize) {
+    // A unit source at the pole, 0 on the boundary: the Green's function itself (harmonic at
+    // every other free vertex), from the harmonic map's own factorization.
+    let mut source = vec![C64::new(0.0, 0.0); n];
+    source[centre] = C64::new(1.0, 0.0);
+    let green = harmonic.solve_with_sources(&vec![C64::new(0.0, 0.0); n], &source);
     let mut flux = vec![0.0; n];
     for &(a, b, w) in edges {
         flux[a] += w * (green[b].re - green[a].re);
@@ -328,7 +326,7 @@ fn boundary_angles(
             theta
         })
         .collect();
-    Ok((angles, floored))
+    (angles, floored)
 }
 
 /// The vertex with the largest edge-path distance to the boundary (Dijkstra from it).

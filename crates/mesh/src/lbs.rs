@@ -66,6 +66,12 @@ impl LinearBeltramiSolver {
         })
     }
 
+    /// [`DirichletSolver::solve_with_sources`] of this system: `sources` (`V`) added to the
+    /// free vertices' right-hand side.
+    pub fn solve_with_sources(&self, values: &[C64], sources: &[C64]) -> Vec<C64> {
+        self.solver.solve_with_sources(values, Some(sources))
+    }
+
     /// The map: `values` on the fixed vertices (`V`, others ignored), solved elsewhere.
     pub fn solve(&self, values: &[C64]) -> Vec<C64> {
         self.solver.solve(values)
