@@ -136,11 +136,17 @@ fn check(q: &MapQuality, landmark_max_error: f64) -> Result<()> {
 /// whose triangles are valid (a surface with a degenerate triangle is left out).
 pub fn measure(prepared: &Prepared, outcome: &Outcome) -> Distortion {
     let uv = prepared.uv();
+    // The surfaces share the patch's triangles: one topology serves them all.
+    let base = prepared.mesh().ok();
     let (flattening, map) = prepared
         .surfaces
         .iter()
         .filter_map(|(kind, positions)| {
-            let mesh = TriMesh::new(positions.clone(), prepared.faces.clone()).ok()?;
+            let mesh = match &base {
+                Some(base) => base.with_positions(positions.clone()),
+                None => TriMesh::new(positions.clone(), prepared.faces.clone()),
+            }
+            .ok()?;
             Some((
                 (*kind, map_quality(&mesh, &uv)),
                 (*kind, map_quality(&mesh, &outcome.map)),

@@ -30,6 +30,29 @@ impl TriMesh {
     pub fn new(positions: Vec<[f64; 3]>, faces: Vec<[usize; 3]>) -> Result<Self, MeshError> {
         check_ids_and_coordinates(&positions, &faces)?;
         let topology = Topology::new(positions.len(), &faces)?;
+        Self::with_topology(positions, faces, topology)
+    }
+
+    /// The same triangles and topology with other vertex positions (`V × 3`), checked as
+    /// [`TriMesh::new`] checks them; the topology is not rebuilt, which on a large mesh is
+    /// most of the cost of a new mesh.
+    pub fn with_positions(&self, positions: Vec<[f64; 3]>) -> Result<Self, MeshError> {
+        assert_eq!(
+            positions.len(),
+            self.num_vertices(),
+            "one position per vertex"
+        );
+        check_ids_and_coordinates(&positions, &self.faces)?;
+        Self::with_topology(positions, self.faces.clone(), self.topology.clone())
+    }
+
+    /// The mesh of checked ids and coordinates with its topology: each face's source
+    /// triangle and area, refusing degenerate and (planar) clockwise faces.
+    fn with_topology(
+        positions: Vec<[f64; 3]>,
+        faces: Vec<[usize; 3]>,
+        topology: Topology,
+    ) -> Result<Self, MeshError> {
         let planar = positions.iter().all(|p| p[2] == 0.0);
         let mut source = Vec::with_capacity(faces.len());
         let mut areas = Vec::with_capacity(faces.len());
@@ -169,6 +192,30 @@ mod tests {
         let m = TriMesh::new(square_points(), vec![[0, 1, 2], [0, 2, 3]]).unwrap();
         assert!(m.is_planar());
         assert_eq!(m.face_areas(), &[0.5, 0.5]);
+    }
+
+    #[test]
+    fn other_positions_on_the_same_topology_equal_a_new_mesh_and_are_checked() {
+        let faces = vec![[0, 1, 2], [0, 2, 3]];
+        let flat = TriMesh::new(square_points(), faces.clone()).unwrap();
+        let bent = vec![
+            [0.0, 0.0, 0.0],
+            [2.0, 0.0, 0.5],
+            [1.0, 1.0, 1.0],
+            [0.0, 1.5, 0.0],
+        ];
+        let moved = flat.with_positions(bent.clone()).unwrap();
+        let fresh = TriMesh::new(bent, faces).unwrap();
+        assert!(!moved.is_planar());
+        assert_eq!(moved.face_areas(), fresh.face_areas());
+        assert_eq!(moved.source_triangle(1), fresh.source_triangle(1));
+        assert_eq!(moved.topology().edges(), fresh.topology().edges());
+        let mut collapsed = square_points();
+        collapsed[2] = [0.5, 0.0, 0.0];
+        assert_eq!(
+            flat.with_positions(collapsed).unwrap_err(),
+            MeshError::DegenerateFace(0)
+        );
     }
 
     #[test]
