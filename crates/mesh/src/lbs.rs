@@ -3,14 +3,17 @@
 
 use crate::{DirichletError, DirichletSolver, TriMesh, C64};
 
-/// The P1 stiffness of `∇·(A_μ ∇u)` as graph weights `(a, b, −K_ab)`, one entry per face side.
+/// The P1 stiffness of `∇·(A_μ ∇u)` as graph weights `(a, b, −K_ab)`, one entry per edge of
+/// the mesh (the sum over the faces on either side), in the topology's edge order: half the
+/// entries of one per face side, which on a large mesh is tens of MB in each solver.
 ///
 /// `A_μ = 1/(1−|μ|²) [[(ρ−1)²+τ², −2τ], [−2τ, (1+ρ)²+τ²]]` for `μ = ρ + iτ` (in each face's
 /// source frame); with `μ = 0` these are the cotangent weights. `mu`: `F` values, `|μ| < 1`.
 pub fn beltrami_weights(mesh: &TriMesh, mu: &[C64]) -> Vec<(usize, usize, f64)> {
     assert_eq!(mu.len(), mesh.num_faces(), "one μ per face");
-    let mut edges = Vec::with_capacity(3 * mesh.num_faces());
-    for (t, face) in mesh.faces().iter().enumerate() {
+    let face_edges = mesh.topology().face_edges();
+    let mut weights = vec![0.0; mesh.topology().edges().len()];
+    for t in 0..mesh.num_faces() {
         let z = mesh.source_triangle(t);
         let area = mesh.face_areas()[t];
         // ∇φ_i = rot90(z_{i+2} − z_{i+1}) / (2 area), for the counter-clockwise source triangle.
@@ -30,10 +33,16 @@ pub fn beltrami_weights(mesh: &TriMesh, mu: &[C64]) -> Vec<(usize, usize, f64)> 
             let k = area
                 * (gi[0] * (a[0][0] * gj[0] + a[0][1] * gj[1])
                     + gi[1] * (a[1][0] * gj[0] + a[1][1] * gj[1]));
-            edges.push((face[i], face[j], -k));
+            // Side i runs face[i] → face[j]; A_μ is symmetric, so K_ij = K_ji.
+            weights[face_edges[t][i]] -= k;
         }
     }
-    edges
+    mesh.topology()
+        .edges()
+        .iter()
+        .zip(weights)
+        .map(|(&[a, b], w)| (a, b, w))
+        .collect()
 }
 
 /// Solves `∇·(A_μ ∇u) = ∇·(A_μ ∇v) = 0` for `f = u + iv` on the free vertices, with the values
