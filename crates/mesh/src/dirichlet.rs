@@ -40,9 +40,10 @@ struct Pattern {
     edges: Vec<[usize; 2]>,
     matrix: SymbolicSparseColMat<usize>,
     /// Per edge: the stored entries it adds `+w` to (diagonals of its free ends) and `−w` to
-    /// (the two off-diagonal entries when both ends are free).
-    plus: Vec<[Option<usize>; 2]>,
-    minus: Vec<[Option<usize>; 2]>,
+    /// (the two off-diagonal entries when both ends are free); [`NO_SLOT`] where there is none.
+    /// Plain indices, not `Option`s: half the memory, which on a large mesh is tens of MB.
+    plus: Vec<[usize; 2]>,
+    minus: Vec<[usize; 2]>,
     symbolic: SymbolicLlt<usize>,
 }
 
@@ -70,6 +71,26 @@ impl DirichletSolver {
     /// The solver of the same graph and fixed nodes with new weights: `edges` must list the
     /// same `(a, b)` pairs in the same order as the ones this solver was built from.
     pub fn reweighted(&self, edges: &[(usize, usize, f64)]) -> Result<Self, DirichletError> {
+        self.check_same_graph(edges)?;
+        Self::factor(self.free_index.clone(), Arc::clone(&self.pattern), edges)
+    }
+
+    /// [`DirichletSolver::reweighted`] in place of this solver: its numeric factorization is
+    /// freed before the new one is made, so only one is ever held (on a large mesh each is
+    /// hundreds of MB).
+    pub fn into_reweighted(self, edges: &[(usize, usize, f64)]) -> Result<Self, DirichletError> {
+        self.check_same_graph(edges)?;
+        let Self {
+            free_index,
+            pattern,
+            llt,
+            ..
+        } = self;
+        drop(llt);
+        Self::factor(free_index, pattern, edges)
+    }
+
+    fn check_same_graph(&self, edges: &[(usize, usize, f64)]) -> Result<(), DirichletError> {
         assert!(
             edges.len() == self.pattern.edges.len()
                 && edges
@@ -78,8 +99,7 @@ impl DirichletSolver {
                     .all(|(&(a, b, _), &[pa, pb])| (a, b) == (pa, pb)),
             "reweighted needs the edges the solver was built from"
         );
-        check_weights(edges)?;
-        Self::factor(self.free_index.clone(), Arc::clone(&self.pattern), edges)
+        check_weights(edges)
     }
 
     /// The numeric factorization of the free block with the weights of `edges`.
@@ -91,11 +111,11 @@ impl DirichletSolver {
         let mut values = vec![0.0; pattern.matrix.compute_nnz()];
         let mut boundary = vec![Vec::new(); count_free(&free_index)];
         for (e, &(a, b, w)) in edges.iter().enumerate() {
-            for slot in pattern.plus[e].iter().flatten() {
-                values[*slot] += w;
+            for &slot in pattern.plus[e].iter().filter(|&&s| s != NO_SLOT) {
+                values[slot] += w;
             }
-            for slot in pattern.minus[e].iter().flatten() {
-                values[*slot] -= w;
+            for &slot in pattern.minus[e].iter().filter(|&&s| s != NO_SLOT) {
+                values[slot] -= w;
             }
             for (i, j) in [(a, b), (b, a)] {
                 if let (Some(fi), None) = (free_index[i], free_index[j]) {
@@ -117,11 +137,26 @@ impl DirichletSolver {
     /// The solution: `values` at the fixed nodes (`N`, other entries ignored) extended to
     /// the free nodes. Returns all `N` values, fixed ones copied.
     pub fn solve(&self, values: &[C64]) -> Vec<C64> {
+        self.solve_with_sources(values, None)
+    }
+
+    /// The minimizer of `Σ_e w_e |x_a − x_b|² − 2 Re Σ_i conj(s_i) x_i` over the free nodes:
+    /// [`DirichletSolver::solve`] with `sources` (`N`, fixed nodes' entries ignored) added to
+    /// the right-hand side, `L_ff x_f = s_f − L_fk x_k`.
+    pub fn solve_with_sources(&self, values: &[C64], sources: Option<&[C64]>) -> Vec<C64> {
         let mut rhs = Mat::<f64>::zeros(self.boundary.len(), 2);
         for (fi, couplings) in self.boundary.iter().enumerate() {
             let s: C64 = couplings.iter().map(|&(j, w)| w * values[j]).sum();
             rhs[(fi, 0)] = s.re;
             rhs[(fi, 1)] = s.im;
+        }
+        if let Some(sources) = sources {
+            for (node, fi) in self.free_index.iter().enumerate() {
+                if let Some(fi) = *fi {
+                    rhs[(fi, 0)] += sources[node].re;
+                    rhs[(fi, 1)] += sources[node].im;
+                }
+            }
         }
         let x = self.llt.solve(&rhs);
         let mut out = values.to_vec();
@@ -145,6 +180,9 @@ fn count_free(free_index: &[Option<usize>]) -> usize {
     free_index.iter().filter(|f| f.is_some()).count()
 }
 
+/// No stored entry.
+const NO_SLOT: usize = usize::MAX;
+
 impl Pattern {
     fn new(
         edges: &[(usize, usize, f64)],
@@ -163,14 +201,15 @@ impl Pattern {
             }
         }
         let csc: sprs::CsMat<f64> = triplets.to_csc();
-        let slot = |i: usize, j: usize| csc.nnz_index(i, j).map(|n| n.0);
+        let slot = |i: usize, j: usize| csc.nnz_index(i, j).map_or(NO_SLOT, |n| n.0);
+        let diagonal = |f: Option<usize>| f.map_or(NO_SLOT, |f| slot(f, f));
         let (mut plus, mut minus) = (Vec::with_capacity(edges.len()), Vec::new());
         for &(a, b, _) in edges {
             let (fa, fb) = (free_index[a], free_index[b]);
-            plus.push([fa.and_then(|f| slot(f, f)), fb.and_then(|f| slot(f, f))]);
+            plus.push([diagonal(fa), diagonal(fb)]);
             minus.push(match (fa, fb) {
                 (Some(fa), Some(fb)) => [slot(fa, fb), slot(fb, fa)],
-                _ => [None, None],
+                _ => [NO_SLOT; 2],
             });
         }
         let matrix = SymbolicSparseColMat::new_checked(
@@ -228,6 +267,16 @@ mod tests {
         assert!(
             (reused[4] - first.solve(&values)[4]).norm() > 1e-3,
             "the weights matter"
+        );
+        let in_place = first
+            .reweighted(&edges)
+            .unwrap()
+            .into_reweighted(&heavier)
+            .unwrap();
+        assert_eq!(
+            in_place.solve(&values),
+            reused,
+            "in place or not, the same bits"
         );
         let bad: Vec<_> = edges.iter().map(|&(a, b, _)| (a, b, f64::NAN)).collect();
         assert!(matches!(

@@ -1,5 +1,6 @@
 //! `bhf bench`: wall-clock time of one BHF direction (dense and fast) on regular grids and of
-//! Algorithm 2 end to end, every row measured in the same run, so ratios can be read off.
+//! Algorithm 2 end to end, every row measured in the same run, so ratios can be read off; with
+//! `--cortex`, the main job's stage table instead, per subdivision level and thread count.
 
 use anyhow::{ensure, Context, Result};
 use bhf_flow::{flow_direction_with, CauchyOptions, FastOptions, FixedPoints, Method};
@@ -48,6 +49,17 @@ pub struct BenchArgs {
     /// Print one JSON object per row instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// A main-job config (`job = "cortex"`): time its stages instead of the grid rows. Its
+    /// outputs go to a scratch folder and are removed.
+    #[arg(long)]
+    pub cortex: Option<PathBuf>,
+    /// Subdivision steps of the `--cortex` rows (default: the config's).
+    #[arg(long, value_delimiter = ',')]
+    pub subdivide: Vec<usize>,
+    /// Runs of every `--cortex` case, interleaved across the cases; each case shows its
+    /// fastest run.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: usize,
 }
 
 #[derive(Debug, Serialize)]
@@ -66,6 +78,9 @@ struct Row {
 }
 
 pub fn run(args: &BenchArgs) -> Result<()> {
+    if let Some(config) = &args.cortex {
+        return cortex_rows(args, config);
+    }
     ensure!(
         args.sizes.iter().all(|&s| s >= 3 && s % 2 == 1),
         "--sizes must be odd numbers ≥ 3"
@@ -403,4 +418,146 @@ impl Table {
             speedup
         );
     }
+}
+
+/// One stage of one `--cortex` case.
+#[derive(Debug, Serialize)]
+struct StageRow {
+    case: String,
+    threads: usize,
+    stage: String,
+    seconds: f64,
+    peak_mb: Option<f64>,
+}
+
+/// The stage table of the main job in `config`, per subdivision level and thread count: the
+/// fastest of `--repeat` runs, the runs of all cases interleaved so that a busy machine slows
+/// them alike. Each run is a `bhf --threads T run` of its own (a copy of the config with its
+/// `subdivide` and `output_dir` changed, outputs in a scratch folder), so that its peak
+/// memory is its own.
+fn cortex_rows(args: &BenchArgs, config: &Path) -> Result<()> {
+    let (job, _) = crate::config::read_job(config)?;
+    let crate::config::Job::Cortex(job) = job else {
+        anyhow::bail!(
+            "{}: --cortex needs a main-job config (job = \"cortex\")",
+            config.display()
+        );
+    };
+    ensure!(args.repeat > 0, "--repeat must be ≥ 1");
+    let levels = if args.subdivide.is_empty() {
+        vec![job.subdivide]
+    } else {
+        args.subdivide.clone()
+    };
+    let threads = if args.thread_counts.is_empty() {
+        vec![rayon::current_num_threads()]
+    } else {
+        args.thread_counts.clone()
+    };
+    ensure!(
+        threads.iter().all(|&t| t > 0),
+        "--thread-counts must be ≥ 1"
+    );
+    let text = std::fs::read_to_string(config)
+        .with_context(|| format!("{}: cannot read the config", config.display()))?;
+    let table: toml::Table = text
+        .parse()
+        .with_context(|| format!("{}: not TOML", config.display()))?;
+    let scratch = std::env::temp_dir().join(format!("bhf-bench-cortex-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch)
+        .with_context(|| format!("{}: cannot make the scratch folder", scratch.display()))?;
+    let result = cortex_cases(args, &table, &levels, &threads, &scratch);
+    let _ = std::fs::remove_dir_all(&scratch);
+    result
+}
+
+/// The runs of [`cortex_rows`] in `scratch`, and their table.
+fn cortex_cases(
+    args: &BenchArgs,
+    table: &toml::Table,
+    levels: &[usize],
+    threads: &[usize],
+    scratch: &Path,
+) -> Result<()> {
+    let cases: Vec<(usize, usize)> = levels
+        .iter()
+        .flat_map(|&l| threads.iter().map(move |&t| (l, t)))
+        .collect();
+    let mut best: Vec<Option<(f64, serde_json::Value)>> = vec![None; cases.len()];
+    for _ in 0..args.repeat {
+        for (k, &(level, t)) in cases.iter().enumerate() {
+            let dir = scratch.join(format!("s{level}-t{t}"));
+            let mut case = table.clone();
+            case.insert("subdivide".into(), toml::Value::Integer(level as i64));
+            case.insert(
+                "output_dir".into(),
+                toml::Value::String(dir.to_string_lossy().into_owned()),
+            );
+            let case_config = scratch.join(format!("s{level}-t{t}.toml"));
+            std::fs::write(&case_config, toml::to_string(&case)?)?;
+            let clock = Instant::now();
+            let status = std::process::Command::new(std::env::current_exe()?)
+                .args(["--threads", &t.to_string(), "run"])
+                .arg(&case_config)
+                .stdout(std::process::Stdio::null())
+                .status()?;
+            let seconds = clock.elapsed().as_secs_f64();
+            ensure!(
+                status.success(),
+                "the run of subdivide = {level} on {t} threads failed"
+            );
+            let summary: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(dir.join("summary.json"))?)?;
+            if best[k].as_ref().is_none_or(|(s, _)| seconds < *s) {
+                best[k] = Some((seconds, summary));
+            }
+        }
+    }
+    if !args.json {
+        println!(
+            "{:<30} {:>3} {:<18} {:>9} {:>9}",
+            "case", "thr", "stage", "seconds", "peak MB"
+        );
+    }
+    for (&(level, t), found) in cases.iter().zip(best) {
+        let (total, summary) = found.expect("at least one run");
+        let case = format!(
+            "cortex subdivide={level} ({} v)",
+            summary["patch_vertices"].as_u64().unwrap_or(0)
+        );
+        let stages = summary["stages"].as_array().cloned().unwrap_or_default();
+        let peak = stages
+            .iter()
+            .filter_map(|s| s["peak_mb"].as_f64())
+            .reduce(f64::max);
+        let rows = stages
+            .iter()
+            .map(|s| {
+                (
+                    s["name"].as_str().unwrap_or("?").to_string(),
+                    s["seconds"].as_f64().unwrap_or(f64::NAN),
+                    s["peak_mb"].as_f64(),
+                )
+            })
+            .chain([("total (process)".to_string(), total, peak)]);
+        for (stage, seconds, peak_mb) in rows {
+            let row = StageRow {
+                case: case.clone(),
+                threads: t,
+                stage,
+                seconds,
+                peak_mb,
+            };
+            if args.json {
+                println!("{}", serde_json::to_string(&row)?);
+            } else {
+                let peak = row.peak_mb.map_or("-".into(), |p| format!("{p:.0}"));
+                println!(
+                    "{:<30} {:>3} {:<18} {:>9.3} {:>9}",
+                    row.case, row.threads, row.stage, row.seconds, peak
+                );
+            }
+        }
+    }
+    Ok(())
 }
