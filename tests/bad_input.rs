@@ -187,7 +187,7 @@ fn cortex_refuses(edit: &[(&str, &str)], expect: &[&str]) {
 fn a_cortex_config_with_values_that_cannot_work_is_refused_by_key() {
     let groups = "groups = [[0, 1, 2], [3, 4]]";
     let with = |extra: &str| format!("{groups}\n{extra}");
-    let cases: [(String, &[&str]); 8] = [
+    let cases: [(String, &[&str]); 9] = [
         (
             "groups = [[0, 1, 2, 3, 4], []]".into(),
             &["group 1 is empty"],
@@ -206,6 +206,10 @@ fn a_cortex_config_with_values_that_cannot_work_is_refused_by_key() {
         (
             with("[bands]\nstep.max_abs_mu = 1.5"),
             &["bands.step.max_abs_mu"],
+        ),
+        (
+            with("[bands]\ntv.penalty = 0"),
+            &["bands.tv.penalty must be positive"],
         ),
         (
             with("[bands]\nstall_tolerance = nan"),

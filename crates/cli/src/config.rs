@@ -54,7 +54,7 @@ impl Job {
     /// The value checks serde cannot make (ranges, sizes), each naming its key.
     fn check(&self) -> Result<(), String> {
         match self {
-            Self::Inpaint(job) => check_iterations(job.options.max_iterations),
+            Self::Inpaint(job) => check_inpaint(&job.options),
             Self::Refine(job) => {
                 check_iterations(job.options.max_iterations)?;
                 match (job.factor, job.fine) {
@@ -64,7 +64,7 @@ impl Job {
                 }
             }
             Self::InpaintExperiment(job) => {
-                check_iterations(job.options.max_iterations)?;
+                check_inpaint(&job.options)?;
                 check_both_solvers(job.options.solver)?;
                 check_panel(job.panel_pixels)?;
                 if !(8..=1024).contains(&job.n) {
@@ -90,7 +90,8 @@ impl Job {
                 Ok(())
             }
             Self::Cortex(job) => job.check(),
-            Self::Registration(_) | Self::Sequence(_) => Ok(()),
+            Self::Sequence(job) => check_inpaint(&job.options),
+            Self::Registration(_) => Ok(()),
         }
     }
 }
@@ -107,6 +108,11 @@ pub fn check_grid(key: &str, cells: usize) -> Result<(), String> {
             "{key} must be between 1 and {MAX_GRID} cells per side, got {cells}"
         ))
     }
+}
+
+fn check_inpaint(options: &bhf_inpaint::InpaintOptions) -> Result<(), String> {
+    check_iterations(options.max_iterations)?;
+    options.tv.check().map_err(|e| format!("options.{e}"))
 }
 
 fn check_iterations(n: usize) -> Result<(), String> {

@@ -137,6 +137,7 @@ impl BandOptions {
         if self.max_iterations == 0 {
             return Err("max_iterations must be at least 1".into());
         }
+        self.tv.check()?;
         if !(self.stall_tolerance >= 0.0 && self.stall_tolerance < 1.0) {
             return Err(format!(
                 "stall_tolerance must be in [0, 1), got {}",

@@ -41,6 +41,25 @@ pub struct TvOptions {
     pub tolerance: f64,
 }
 
+impl TvOptions {
+    /// The ranges the iteration needs, each naming its key (relative to the `tv` table).
+    pub fn check(&self) -> Result<(), String> {
+        if self.max_iterations == 0 {
+            return Err("tv.max_iterations must be at least 1".into());
+        }
+        if !(self.penalty > 0.0 && self.penalty.is_finite()) {
+            return Err(format!("tv.penalty must be positive, got {}", self.penalty));
+        }
+        if !(self.tolerance > 0.0) {
+            return Err(format!(
+                "tv.tolerance must be positive, got {}",
+                self.tolerance
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Default for TvOptions {
     fn default() -> Self {
         Self {
