@@ -65,7 +65,9 @@ pub enum Command {
     Targets(commands::work::TargetsArgs),
     /// Carry per-vertex data from one subject's main-job output to another's, through the disk.
     Resample(commands::work::ResampleArgs),
-    /// Time the dense BHF direction on regular grids, one thread and all threads.
+    /// Benchmarks, printed as a table (or JSON rows): one BHF direction, dense and fast, on
+    /// regular grids, and Algorithm 2 end to end; or, with --cortex, the main job's stages with
+    /// their peak memory. Every row at each of --thread-counts.
     Bench(commands::bench::BenchArgs),
     /// Tell what a mesh or data file holds: format, counts, arrays, topology.
     Inspect(commands::inspect::InspectArgs),

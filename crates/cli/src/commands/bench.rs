@@ -15,8 +15,10 @@ use std::time::Instant;
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     /// Grid sizes of the direction rows, in points per side (odd: 65 is a 64×64-cell grid).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![65, 129, 257, 513])]
-    pub sizes: Vec<usize>,
+    /// Without `--sizes` and `--refine`: 65,129,257,513 and the refinements 17:129,65:513;
+    /// given one of them, only the rows it asks for.
+    #[arg(long, value_delimiter = ',')]
+    pub sizes: Option<Vec<usize>>,
     /// Largest size at which the dense direction runs in full; above it, dense runs on a
     /// sample of vertices only, to measure the fast one's error.
     #[arg(long, default_value_t = 129)]
@@ -24,10 +26,11 @@ pub struct BenchArgs {
     /// Vertices of that sample.
     #[arg(long, default_value_t = 1000)]
     pub sample: usize,
-    /// Refinement rows, `coarse:fine` in points per side (`--refine ""`: none).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![String::from("17:129"), String::from("65:513")])]
-    pub refine: Vec<String>,
-    /// Thread counts of every row (default: all available).
+    /// Refinement rows (Algorithm 2 end to end), `coarse:fine` in points per side.
+    #[arg(long, value_delimiter = ',')]
+    pub refine: Option<Vec<String>>,
+    /// Thread counts of every row, e.g. `1,2` for a side-by-side speed-up (default: one row at
+    /// all available threads).
     #[arg(long, value_delimiter = ',')]
     pub thread_counts: Vec<usize>,
     /// Requested relative tolerance of the fast evaluation.
@@ -81,8 +84,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if let Some(config) = &args.cortex {
         return cortex_rows(args, config);
     }
+    let (sizes, refine) = grid_cases(args);
     ensure!(
-        args.sizes.iter().all(|&s| s >= 3 && s % 2 == 1),
+        sizes.iter().all(|&s| s >= 3 && s % 2 == 1),
         "--sizes must be odd numbers ≥ 3"
     );
     ensure!(
@@ -95,22 +99,24 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         args.thread_counts.clone()
     };
     ensure!(
-        threads.iter().all(|&t| t > 0),
-        "--thread-counts must be ≥ 1"
+        threads
+            .iter()
+            .all(|&t| (1..=crate::MAX_THREADS).contains(&t)),
+        "--thread-counts must be between 1 and {}",
+        crate::MAX_THREADS
     );
     ensure!(args.leaf_size > 0, "--leaf-size must be ≥ 1");
     ensure!(
         args.separation > 0.0 && args.separation < 1.0,
         "--separation must lie in (0, 1)"
     );
-    let refinements = args
-        .refine
+    let refinements = refine
         .iter()
         .filter(|r| !r.trim().is_empty())
         .map(|r| parse_refinement(r))
         .collect::<Result<Vec<_>>>()?;
     let mut table = Table::new(args.json);
-    for &size in &args.sizes {
+    for &size in &sizes {
         for &t in &threads {
             direction_rows(args, size, t, &mut table)?;
         }
@@ -124,6 +130,21 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         write_figure(path, &table.rows)?;
     }
     Ok(())
+}
+
+/// The direction sizes and refinements to time: both defaults when neither option is given,
+/// else just what is asked for.
+fn grid_cases(args: &BenchArgs) -> (Vec<usize>, Vec<String>) {
+    match (&args.sizes, &args.refine) {
+        (None, None) => (
+            vec![65, 129, 257, 513],
+            vec!["17:129".into(), "65:513".into()],
+        ),
+        (sizes, refine) => (
+            sizes.clone().unwrap_or_default(),
+            refine.clone().unwrap_or_default(),
+        ),
+    }
 }
 
 /// One line per method and thread count through the direction rows.
