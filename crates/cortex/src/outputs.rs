@@ -10,7 +10,7 @@ use crate::qa::{flat_figure, qa_figure};
 use anyhow::{Context, Result};
 use bhf_io::{DataArray, MeshData, OutputSet, StringArray};
 use bhf_mesh::{differentials, Differential, C64};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The files [`write_outputs`] writes into the output folder, the summary last.
 pub const OUTPUTS: [&str; 9] = [
@@ -35,10 +35,61 @@ pub fn write_outputs(
     distortion: &Distortion,
 ) -> Result<Vec<String>> {
     let mut put = |name: &str| outputs.stage(&dir.join(name));
+    let paths = Staged {
+        surface: put("surface.vtp")?,
+        flat: put("flat.vtp")?,
+        landmarks: put("landmarks.vtp")?,
+        landmarks_3d: put("landmarks_3d.vtp")?,
+        gifti_surface: put("flat.surf.gii")?,
+        gifti_data: put("flat.func.gii")?,
+        flat_png: put("flat.png")?,
+        qa_png: put("qa.png")?,
+    };
     let map = &outcome.map;
     let mesh = prepared.mesh()?;
     let d = differentials(&mesh, map);
     let fields = Fields::new(prepared, outcome, &d, mesh.face_areas());
+    // The figures and the mesh files are independent: drawn and encoded side by side.
+    let (files, figures) = rayon::join(
+        || write_mesh_files(&paths, prepared, map, &d, &fields),
+        || -> Result<()> {
+            bhf_io::write_atomic(&paths.flat_png, &flat_figure(prepared, map).to_png())?;
+            let qa = qa_figure(
+                prepared,
+                outcome,
+                distortion,
+                &fields.abs_mu,
+                &fields.log_area,
+            );
+            bhf_io::write_atomic(&paths.qa_png, &qa.to_png())?;
+            Ok(())
+        },
+    );
+    files?;
+    figures?;
+    Ok(OUTPUTS.iter().map(|f| shown(&dir.join(f))).collect())
+}
+
+/// Where each output is staged.
+struct Staged {
+    surface: PathBuf,
+    flat: PathBuf,
+    landmarks: PathBuf,
+    landmarks_3d: PathBuf,
+    gifti_surface: PathBuf,
+    gifti_data: PathBuf,
+    flat_png: PathBuf,
+    qa_png: PathBuf,
+}
+
+/// The VTK and GIFTI files of the map and its curves.
+fn write_mesh_files(
+    paths: &Staged,
+    prepared: &Prepared,
+    map: &[C64],
+    d: &[Differential],
+    fields: &Fields,
+) -> Result<()> {
     let display = prepared
         .surface(prepared.display)
         .context("the display surface")?;
@@ -46,47 +97,33 @@ pub fn write_outputs(
         points: display.to_vec(),
         triangles: prepared.faces.clone(),
         point_data: fields.point_data(prepared, map),
-        cell_data: fields.cell_data(&d),
+        cell_data: fields.cell_data(d),
         tcoords: Some("tcoords".into()),
         ..Default::default()
     };
-    bhf_io::write_mesh(&put("surface.vtp")?, &surface)?;
+    bhf_io::write_mesh(&paths.surface, &surface)?;
     let flat = MeshData {
         points: map.iter().map(|z| [z.re, z.im, 0.0]).collect(),
         ..surface
     };
-    bhf_io::write_mesh(&put("flat.vtp")?, &flat)?;
+    bhf_io::write_mesh(&paths.flat, &flat)?;
     let names = [StringArray {
         name: "curve_names".into(),
         values: prepared.curves.iter().map(|c| c.name.clone()).collect(),
     }];
+    bhf_io::write_mesh_with_field_data(&paths.landmarks, &flat_landmarks(prepared, map), &names)?;
     bhf_io::write_mesh_with_field_data(
-        &put("landmarks.vtp")?,
-        &flat_landmarks(prepared, map),
-        &names,
-    )?;
-    bhf_io::write_mesh_with_field_data(
-        &put("landmarks_3d.vtp")?,
+        &paths.landmarks_3d,
         &surface_landmarks(prepared, display),
         &names,
     )?;
     write_full_surface(
-        &put("flat.surf.gii")?,
-        &put("flat.func.gii")?,
+        &paths.gifti_surface,
+        &paths.gifti_data,
         prepared,
         map,
-        &fields,
-    )?;
-    bhf_io::write_atomic(&put("flat.png")?, &flat_figure(prepared, map).to_png())?;
-    let qa = qa_figure(
-        prepared,
-        outcome,
-        distortion,
-        &fields.abs_mu,
-        &fields.log_area,
-    );
-    bhf_io::write_atomic(&put("qa.png")?, &qa.to_png())?;
-    Ok(OUTPUTS.iter().map(|f| shown(&dir.join(f))).collect())
+        fields,
+    )
 }
 
 /// The per-vertex and per-face quantities every output shares.
