@@ -130,6 +130,21 @@ def local():
     resume()
 
 
+def solving(group):
+    """Whether a `bhf solve` of the process group `group` is running."""
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            command = (entry / "cmdline").read_bytes().split(b"\0")
+            is_solve = command[0].endswith(b"bhf") and b"solve" in command
+            if is_solve and os.getpgid(int(entry.name)) == group:
+                return True
+        except (OSError, ProcessLookupError):
+            continue
+    return False
+
+
 def resume():
     """Kills a run during its solves; the rerun must run only the missing jobs."""
     folder = TEST / "resume"
@@ -144,14 +159,16 @@ def resume():
     log = open(folder / "interrupted.log", "w")
     process = subprocess.Popen(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT,
                                start_new_session=True)
+    # Interrupted while a solve runs, after one has finished: Snakemake, signalled between two
+    # jobs (while it schedules), may never exit.
     deadline = time.time() + 300
     while time.time() < deadline:
         solved = list((work / "solutions").glob("*.bin")) if (work / "solutions").exists() else []
-        if solved:
+        if solved and solving(process.pid):
             break
         if process.poll() is not None:
             fail("the run ended before it could be interrupted")
-        time.sleep(0.05)
+        time.sleep(0.01)
     os.killpg(process.pid, signal.SIGTERM)
     process.wait(timeout=120)
     log.close()
