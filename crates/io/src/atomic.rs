@@ -15,6 +15,15 @@ use crate::error::IoError;
 ///
 /// Errors name `path`: a missing directory, a directory at `path`, no permission, a full disk.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    write_atomic_with(path, |out| out.write_all(bytes))
+}
+
+/// [`write_atomic`] of what `write` writes to the file (through a buffer), so a large file is
+/// never held whole in memory.
+pub(crate) fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), IoError> {
     let fail = |what: &str, e: std::io::Error| IoError::new(path, format!("{what}: {e}"));
     let file_name = path
         .file_name()
@@ -35,8 +44,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     let mut tmp = temp_builder(&prefix)
         .tempfile_in(dir)
         .map_err(|e| fail("cannot create a temporary file beside it", e))?;
-    tmp.write_all(bytes)
+    let mut buffered = std::io::BufWriter::new(tmp.as_file_mut());
+    write(&mut buffered)
+        .and_then(|()| buffered.flush())
         .map_err(|e| fail("cannot write the temporary file", e))?;
+    drop(buffered);
     tmp.as_file()
         .sync_all()
         .map_err(|e| fail("cannot flush the temporary file to disk", e))?;

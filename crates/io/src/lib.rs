@@ -21,12 +21,13 @@
 //!   [`write_gifti_surface_with_metadata`] with metadata such as `AnatomicalStructurePrimary`.
 //! * [`inspect_file`] tells what any of these files holds: format, encoding, counts, arrays.
 //!
-//! XML files are parsed and every file is encoded by vtkio 0.7.0-rc2, with its gaps filled here:
+//! XML files are parsed and legacy files encoded by vtkio 0.7.0-rc2, with its gaps filled here:
 //! binary XML data is decoded by this crate (vtkio cannot read ParaView's default appended,
 //! zlib-compressed output), arrays vtkio drops silently become errors, and vtkio's panics on
 //! corrupt input are caught. Legacy files are parsed by this crate (versions 1.0 to 5.1, what
 //! VTK 9 and ParaView write), since vtkio's legacy parser reads neither version 5 nor VTK 9's
-//! metadata and aborts on corrupt counts. It depends on no other bhf crate, so any of them
+//! metadata and aborts on corrupt counts. `.vtp` files are streamed to disk by this crate, one
+//! block of an array at a time: vtkio holds 3 to 4 copies of the whole file in memory. It depends on no other bhf crate, so any of them
 //! may use it.
 
 mod assemble;
@@ -42,6 +43,7 @@ mod output_set;
 mod panic_guard;
 mod surface;
 mod vtk_write;
+mod vtp_write;
 mod xml_prep;
 mod xml_read;
 mod xml_text;
@@ -131,6 +133,14 @@ pub fn write_mesh_with_field_data(
     let format = Format::from_path(path).map_err(|_| {
         fail("cannot write a mesh file of this name: it must end in .vtp, .vtk or .gii".into())
     })?;
-    let bytes = vtk_write::encode(mesh, field, format).map_err(fail)?;
-    write_atomic(path, &bytes)
+    match format {
+        Format::XmlPolyData => {
+            vtk_write::check(mesh, field, false).map_err(fail)?;
+            atomic::write_atomic_with(path, |out| vtp_write::write_vtp(mesh, field, out))
+        }
+        Format::Legacy => write_atomic(path, &vtk_write::encode_legacy(mesh, field).map_err(fail)?),
+        Format::XmlUnstructuredGrid => Err(fail(
+            "writing .vtu is not supported; write .vtp, .vtk or .gii".into(),
+        )),
+    }
 }
