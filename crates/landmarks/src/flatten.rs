@@ -18,7 +18,8 @@
 
 use crate::LandmarkError;
 use bhf_mesh::{
-    cotan_weights, differentials, map_quality, LinearBeltramiSolver, MapQuality, TriMesh, C64,
+    beltrami_weights, cotan_weights, differentials, map_quality, DirichletSolver,
+    LinearBeltramiSolver, MapQuality, TriMesh, C64,
 };
 use std::f64::consts::PI;
 
@@ -57,6 +58,8 @@ const MIN_BOUNDARY_SHARE: f64 = 1e-2;
 /// A repaired face's `|μ|` is set to this before the rebuild.
 const REPAIRED_ABS_MU: f64 = 0.5;
 const REBUILDS_PER_ROUND: usize = 5;
+/// A rebuild solves the vertices within this many edges of a bad face, the rest kept.
+const REPAIR_RINGS: usize = 8;
 const RESPACING_ROUNDS: usize = 10;
 /// Boundary vertices on either side of a bad face's that are respaced with it.
 const RESPACING_REACH: usize = 2;
@@ -104,34 +107,42 @@ pub fn flatten_to_disk(
         fixed[v] = true;
     }
     // The linear Beltrami solver with μ = 0 is the cotangent-weight harmonic one: one
-    // ordering and symbolic factorization serve the Green's function, the harmonic map and
-    // every rebuild, and one numeric factorization is held at a time.
+    // factorization serves the Green's function and every placement of the boundary.
     let conformal = vec![C64::new(0.0, 0.0); mesh.num_faces()];
-    let mut solver = LinearBeltramiSolver::new(mesh, &conformal, &fixed)?;
+    let solver = LinearBeltramiSolver::new(mesh, &conformal, &fixed)?;
     let mut repair = FlatteningRepair::default();
     let (mut angles, floored) =
         boundary_angles(mesh.num_vertices(), &solver, &edges, boundary, centre);
     repair.floored_boundary_vertices = floored;
-    let place = |solver: &LinearBeltramiSolver, angles: &[f64]| {
+    let place = |angles: &[f64]| {
         let mut values = vec![C64::new(0.0, 0.0); mesh.num_vertices()];
         for (&v, &theta) in boundary.iter().zip(angles) {
             values[v] = C64::from_polar(1.0, theta);
         }
         solver.solve(&values)
     };
-    let mut uv = place(&solver, &angles);
+    let mut uv = place(&angles);
     repair.bad_faces = bad_faces(mesh, &uv).len();
-    let mut harmonic = true;
+    let neighbours = vertex_neighbours(mesh);
     for _ in 0..RESPACING_ROUNDS {
-        let before = repair.rebuilds;
-        let (rebuilt, bad) = rebuild_bad_faces(mesh, &mut uv, solver, &mut repair.rebuilds)?;
-        solver = rebuilt;
-        harmonic &= repair.rebuilds == before;
+        let bad = rebuild_bad_faces(
+            mesh,
+            &neighbours,
+            &on_boundary,
+            &mut uv,
+            &mut repair.rebuilds,
+        )?;
         if bad.is_empty() {
             if let Some([centre, axis]) = anchors {
                 normalize(&mut uv, centre, axis);
                 // The Möbius map moves the vertices a little: mend what it may have spoiled.
-                let (_, bad) = rebuild_bad_faces(mesh, &mut uv, solver, &mut repair.rebuilds)?;
+                let bad = rebuild_bad_faces(
+                    mesh,
+                    &neighbours,
+                    &on_boundary,
+                    &mut uv,
+                    &mut repair.rebuilds,
+                )?;
                 if !bad.is_empty() {
                     break;
                 }
@@ -144,16 +155,12 @@ pub fn flatten_to_disk(
                 repair,
             });
         }
-        let respaced = respace_boundary(mesh, boundary, &bad, &uv, &mut angles);
+        let respaced = respace_boundary(mesh, &neighbours, boundary, &bad, &uv, &mut angles);
         if respaced == 0 {
             break;
         }
         repair.respaced_boundary_vertices += respaced;
-        if !harmonic {
-            solver = solver.into_mu(mesh, &conformal)?;
-            harmonic = true;
-        }
-        uv = place(&solver, &angles);
+        uv = place(&angles);
     }
     Err(LandmarkError::FlatteningDegenerate(
         bad_faces(mesh, &uv).len(),
@@ -189,31 +196,103 @@ pub(crate) fn bad_faces(mesh: &TriMesh, f: &[C64]) -> Vec<usize> {
     (0..d.len()).filter(|&t| !(jacobians[t] > floor)).collect()
 }
 
-/// Up to [`REBUILDS_PER_ROUND`] linear Beltrami rebuilds of `f` under its values at the
-/// fixed vertices of `solver`, each with the bad faces' `|μ|` lowered to
-/// [`REPAIRED_ABS_MU`]; returns the solver (refactored with the last μ used) and the faces
-/// still bad.
+/// Up to [`REBUILDS_PER_ROUND`] linear Beltrami rebuilds of `f` around its bad faces, each
+/// with their `|μ|` lowered to [`REPAIRED_ABS_MU`]; returns the faces still bad.
 fn rebuild_bad_faces(
     mesh: &TriMesh,
-    f: &mut Vec<C64>,
-    mut solver: LinearBeltramiSolver,
+    neighbours: &[Vec<usize>],
+    on_boundary: &[bool],
+    f: &mut [C64],
     rebuilds: &mut usize,
-) -> Result<(LinearBeltramiSolver, Vec<usize>), LandmarkError> {
+) -> Result<Vec<usize>, LandmarkError> {
     for _ in 0..REBUILDS_PER_ROUND {
         let bad = bad_faces(mesh, f);
         if bad.is_empty() {
-            return Ok((solver, bad));
+            return Ok(bad);
         }
         let mut mu: Vec<C64> = differentials(mesh, f).iter().map(|d| d.mu()).collect();
         for &t in &bad {
             mu[t] = lowered(mu[t]);
         }
-        solver = solver.into_mu(mesh, &mu)?;
-        *f = solver.solve(f);
+        let free = around_faces(mesh, neighbours, &bad, REPAIR_RINGS, on_boundary);
+        rebuild_region(mesh, &mu, &free, f)?;
         *rebuilds += 1;
     }
-    let bad = bad_faces(mesh, f);
-    Ok((solver, bad))
+    Ok(bad_faces(mesh, f))
+}
+
+/// The map with coefficient `mu` on the vertices flagged in `free`, `f` kept on all others:
+/// one linear Beltrami solve of those vertices' rows only. The rows are the whole mesh's (every
+/// face around a free vertex keeps its weight), so on a free set that reaches a few rings past
+/// the bad faces this is the global rebuild less the far field's tiny correction, at the cost
+/// of a small factorization instead of a refactorization of the whole mesh.
+fn rebuild_region(
+    mesh: &TriMesh,
+    mu: &[C64],
+    free: &[bool],
+    f: &mut [C64],
+) -> Result<(), LandmarkError> {
+    let mut node = vec![usize::MAX; mesh.num_vertices()];
+    let mut vertices = Vec::new();
+    let mut number = |v: usize, vertices: &mut Vec<usize>| {
+        if node[v] == usize::MAX {
+            node[v] = vertices.len();
+            vertices.push(v);
+        }
+        node[v]
+    };
+    let edges: Vec<(usize, usize, f64)> = beltrami_weights(mesh, mu)
+        .into_iter()
+        .filter(|&(a, b, _)| free[a] || free[b])
+        .map(|(a, b, w)| (number(a, &mut vertices), number(b, &mut vertices), w))
+        .collect();
+    let fixed: Vec<bool> = vertices.iter().map(|&v| !free[v]).collect();
+    let values: Vec<C64> = vertices.iter().map(|&v| f[v]).collect();
+    let solved = DirichletSolver::new(&edges, &fixed)?.solve(&values);
+    for (&v, z) in vertices.iter().zip(solved) {
+        f[v] = z;
+    }
+    Ok(())
+}
+
+/// The vertices within `rings` edges of a vertex of `faces`, less those flagged `excluded`.
+fn around_faces(
+    mesh: &TriMesh,
+    neighbours: &[Vec<usize>],
+    faces: &[usize],
+    rings: usize,
+    excluded: &[bool],
+) -> Vec<bool> {
+    let mut reached = vec![false; mesh.num_vertices()];
+    let mut front: Vec<usize> = faces.iter().flat_map(|&t| mesh.faces()[t]).collect();
+    front.iter().for_each(|&v| reached[v] = true);
+    for _ in 0..rings {
+        let mut next = Vec::new();
+        for &v in &front {
+            for &u in &neighbours[v] {
+                if !reached[u] {
+                    reached[u] = true;
+                    next.push(u);
+                }
+            }
+        }
+        front = next;
+    }
+    reached
+        .iter()
+        .zip(excluded)
+        .map(|(&r, &x)| r && !x)
+        .collect()
+}
+
+/// Each vertex's neighbours along the edges.
+fn vertex_neighbours(mesh: &TriMesh) -> Vec<Vec<usize>> {
+    let mut neighbours = vec![Vec::new(); mesh.num_vertices()];
+    for &[a, b] in mesh.topology().edges() {
+        neighbours[a].push(b);
+        neighbours[b].push(a);
+    }
+    neighbours
 }
 
 /// `μ` with its modulus set to [`REPAIRED_ABS_MU`] (0 where its direction is undefined).
@@ -232,6 +311,7 @@ fn lowered(mu: C64) -> C64 {
 /// out of step with the inside of the map, it follows the inside. Returns how many moved.
 fn respace_boundary(
     mesh: &TriMesh,
+    neighbours: &[Vec<usize>],
     boundary: &[usize],
     bad: &[usize],
     f: &[C64],
@@ -250,15 +330,6 @@ fn respace_boundary(
                     chosen[(position[v] + n + d - RESPACING_REACH) % n] = true;
                 }
             }
-        }
-    }
-    let mut neighbours = vec![Vec::new(); mesh.num_vertices()];
-    for &[a, b] in mesh.topology().edges() {
-        if position[a] != usize::MAX {
-            neighbours[a].push(b);
-        }
-        if position[b] != usize::MAX {
-            neighbours[b].push(a);
         }
     }
     // Angles read along the loop, unwrapped by a turn across the seam.
