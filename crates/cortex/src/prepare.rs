@@ -10,7 +10,7 @@ use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{
     check_curves, check_targets, cut_to_disk, flatten_to_disk, patch_of_faces, target_positions,
-    trace_curve, Curve, LandmarkError, Patch,
+    Curve, FundusTracer, LandmarkError, Patch,
 };
 use bhf_mesh::{TriMesh, C64};
 use bhf_stitch::{plan, Plan, Subproblem, Unit};
@@ -154,6 +154,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
     clock.lap("flatten");
     let sulc: Vec<f64> = patch.original.iter().map(|&v| inputs.sulc[v]).collect();
     let curves = curves_on_patch(inputs, &patch, &sulc)?;
+    clock.lap("trace");
     check_curves(&patch.mesh, &curves).map_err(|e| {
         anyhow::anyhow!(
             "the landmark curves: {}",
@@ -191,7 +192,6 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
             polyline: polyline.iter().map(|z| [z.re, z.im]).collect(),
         })
         .collect();
-    clock.lap("trace");
     let split = match job.mode {
         Mode::Single => Plan {
             subproblems: vec![Subproblem {
@@ -350,6 +350,7 @@ fn needed_key(kind: SurfaceKind) -> &'static str {
 
 /// The input curves as patch vertex paths.
 fn curves_on_patch(inputs: &Inputs, patch: &Patch, depth: &[f64]) -> Result<Vec<Curve>> {
+    let tracer = FundusTracer::new(&patch.mesh, depth);
     inputs
         .curves
         .iter()
@@ -364,10 +365,9 @@ fn curves_on_patch(inputs: &Inputs, patch: &Patch, depth: &[f64]) -> Result<Vec<
                 })
             };
             Ok(match &input.vertices {
-                CurveInput::Trace([a, b]) => {
-                    trace_curve(&patch.mesh, depth, to_patch(*a)?, to_patch(*b)?, name)
-                        .map_err(|e| anyhow::anyhow!(on_surface(e, patch, &inputs.subdivision)))?
-                }
+                CurveInput::Trace([a, b]) => tracer
+                    .trace(to_patch(*a)?, to_patch(*b)?, name)
+                    .map_err(|e| anyhow::anyhow!(on_surface(e, patch, &inputs.subdivision)))?,
                 CurveInput::Path(ids) => Curve {
                     name: name.clone(),
                     vertices: ids.iter().map(|&v| to_patch(v)).collect::<Result<_>>()?,

@@ -19,7 +19,8 @@ const DEPTH_PREFERENCE: f64 = 8.0;
 
 /// The path from `a` to `b` that follows the sulcal fundus: shortest in edge length weighted
 /// by `1 + DEPTH_PREFERENCE · (1 − d)`, `d` the edge's mean depth scaled to [0, 1] over the
-/// patch (deep = large `depth`, as FreeSurfer's `sulc`). `depth`: `V` values.
+/// patch (deep = large `depth`, as FreeSurfer's `sulc`). `depth`: `V` values. To trace
+/// several curves on one patch, build a [`FundusTracer`] once.
 pub fn trace_curve(
     mesh: &TriMesh,
     depth: &[f64],
@@ -27,88 +28,151 @@ pub fn trace_curve(
     b: usize,
     name: &str,
 ) -> Result<Curve, LandmarkError> {
-    let n = mesh.num_vertices();
-    for v in [a, b] {
-        if v >= n {
-            return Err(LandmarkError::VertexOutOfRange {
-                curve: name.into(),
-                vertex: v,
-                count: n,
+    FundusTracer::new(mesh, depth).trace(a, b, name)
+}
+
+/// The patch's edges weighted as [`trace_curve`] weighs them, and the faces around each vertex:
+/// what every curve traced on one patch shares (on a native-resolution patch, building it
+/// costs more than a trace).
+pub struct FundusTracer<'a> {
+    mesh: &'a TriMesh,
+    /// Vertex `v`'s arcs `(neighbour, cost)` are `arcs[arc_start[v]..arc_start[v + 1]]`.
+    arc_start: Vec<usize>,
+    arcs: Vec<(usize, f64)>,
+    /// Vertex `v`'s faces are `faces[face_start[v]..face_start[v + 1]]`.
+    face_start: Vec<usize>,
+    faces: Vec<usize>,
+}
+
+impl<'a> FundusTracer<'a> {
+    /// `depth`: `V` values, deep = large.
+    pub fn new(mesh: &'a TriMesh, depth: &[f64]) -> Self {
+        let (lo, hi) = depth
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &d| {
+                (l.min(d), h.max(d))
             });
-        }
-    }
-    let (lo, hi) = depth
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &d| {
-            (l.min(d), h.max(d))
-        });
-    let scale = if hi > lo { hi - lo } else { 1.0 };
-    let p = mesh.positions();
-    let mut neighbours = vec![Vec::new(); n];
-    for &[u, v] in mesh.topology().edges() {
-        let length = (0..3)
-            .map(|k| (p[u][k] - p[v][k]).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        let deep = (0.5 * (depth[u] + depth[v]) - lo) / scale;
-        let cost = length * (1.0 + DEPTH_PREFERENCE * (1.0 - deep));
-        neighbours[u].push((v, cost));
-        neighbours[v].push((u, cost));
-    }
-    let mut dist = vec![f64::INFINITY; n];
-    let mut previous = vec![usize::MAX; n];
-    let mut heap = BinaryHeap::from([(Reverse(OrdF64(0.0)), a)]);
-    dist[a] = 0.0;
-    while let Some((Reverse(OrdF64(d)), v)) = heap.pop() {
-        if v == b {
-            break;
-        }
-        if d > dist[v] {
-            continue;
-        }
-        for &(u, w) in &neighbours[v] {
-            if d + w < dist[u] {
-                dist[u] = d + w;
-                previous[u] = v;
-                heap.push((Reverse(OrdF64(d + w)), u));
+        let scale = if hi > lo { hi - lo } else { 1.0 };
+        let p = mesh.positions();
+        let edges = mesh.topology().edges();
+        let arc_start = starts(mesh.num_vertices(), edges.iter().flatten().copied());
+        let mut arcs = vec![(0, 0.0); arc_start[mesh.num_vertices()]];
+        let mut next = arc_start.clone();
+        for &[u, v] in edges {
+            let length = (0..3)
+                .map(|k| (p[u][k] - p[v][k]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let deep = (0.5 * (depth[u] + depth[v]) - lo) / scale;
+            let cost = length * (1.0 + DEPTH_PREFERENCE * (1.0 - deep));
+            for (from, to) in [(u, v), (v, u)] {
+                arcs[next[from]] = (to, cost);
+                next[from] += 1;
             }
         }
-    }
-    if !dist[b].is_finite() {
-        return Err(LandmarkError::NoPath(name.into()));
-    }
-    let mut vertices = vec![b];
-    while *vertices.last().expect("non-empty") != a {
-        vertices.push(previous[*vertices.last().expect("non-empty")]);
-    }
-    vertices.reverse();
-    Ok(Curve {
-        name: name.into(),
-        vertices: without_corner_cuts(mesh, vertices),
-    })
-}
-
-/// The path with every vertex `b` of a run `a → b → c` around one triangle left out (the edge
-/// `a → c` is shorter on the surface, and a straight target could not keep the triangle).
-fn without_corner_cuts(mesh: &TriMesh, mut path: Vec<usize>) -> Vec<usize> {
-    let faces = face_set(mesh);
-    let mut k = 1;
-    while k + 1 < path.len() {
-        if faces.contains(&sorted([path[k - 1], path[k], path[k + 1]])) {
-            path.remove(k);
-            k = k.saturating_sub(1).max(1);
-        } else {
-            k += 1;
+        let face_start = starts(mesh.num_vertices(), mesh.faces().iter().flatten().copied());
+        let mut faces = vec![0; face_start[mesh.num_vertices()]];
+        let mut next = face_start.clone();
+        for (t, face) in mesh.faces().iter().enumerate() {
+            for &v in face {
+                faces[next[v]] = t;
+                next[v] += 1;
+            }
+        }
+        Self {
+            mesh,
+            arc_start,
+            arcs,
+            face_start,
+            faces,
         }
     }
-    path
+
+    /// [`trace_curve`] from `a` to `b`.
+    pub fn trace(&self, a: usize, b: usize, name: &str) -> Result<Curve, LandmarkError> {
+        let n = self.mesh.num_vertices();
+        for v in [a, b] {
+            if v >= n {
+                return Err(LandmarkError::VertexOutOfRange {
+                    curve: name.into(),
+                    vertex: v,
+                    count: n,
+                });
+            }
+        }
+        let mut dist = vec![f64::INFINITY; n];
+        let mut previous = vec![usize::MAX; n];
+        let mut heap = BinaryHeap::from([(Reverse(OrdF64(0.0)), a)]);
+        dist[a] = 0.0;
+        while let Some((Reverse(OrdF64(d)), v)) = heap.pop() {
+            if v == b {
+                break;
+            }
+            if d > dist[v] {
+                continue;
+            }
+            for &(u, w) in &self.arcs[self.arc_start[v]..self.arc_start[v + 1]] {
+                if d + w < dist[u] {
+                    dist[u] = d + w;
+                    previous[u] = v;
+                    heap.push((Reverse(OrdF64(d + w)), u));
+                }
+            }
+        }
+        if !dist[b].is_finite() {
+            return Err(LandmarkError::NoPath(name.into()));
+        }
+        let mut vertices = vec![b];
+        while *vertices.last().expect("non-empty") != a {
+            vertices.push(previous[*vertices.last().expect("non-empty")]);
+        }
+        vertices.reverse();
+        Ok(Curve {
+            name: name.into(),
+            vertices: self.without_corner_cuts(vertices),
+        })
+    }
+
+    /// The path with every vertex `b` of a run `a → b → c` around one triangle left out (the
+    /// edge `a → c` is shorter on the surface, and a straight target could not keep the
+    /// triangle).
+    fn without_corner_cuts(&self, mut path: Vec<usize>) -> Vec<usize> {
+        let mut k = 1;
+        while k + 1 < path.len() {
+            if self.on_one_face(path[k - 1], path[k], path[k + 1]) {
+                path.remove(k);
+                k = k.saturating_sub(1).max(1);
+            } else {
+                k += 1;
+            }
+        }
+        path
+    }
+
+    fn on_one_face(&self, a: usize, b: usize, c: usize) -> bool {
+        self.faces[self.face_start[b]..self.face_start[b + 1]]
+            .iter()
+            .any(|&t| {
+                let face = self.mesh.faces()[t];
+                face.contains(&a) && face.contains(&c)
+            })
+    }
 }
 
-fn face_set(mesh: &TriMesh) -> HashSet<[usize; 3]> {
-    mesh.faces().iter().map(|&f| sorted(f)).collect()
+/// Offsets of a compressed table with one row per vertex: row `v` holds as many entries as
+/// `v` occurs in `items`.
+fn starts(n: usize, items: impl Iterator<Item = usize>) -> Vec<usize> {
+    let mut start = vec![0; n + 1];
+    for v in items {
+        start[v + 1] += 1;
+    }
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    start
 }
 
-fn sorted(mut f: [usize; 3]) -> [usize; 3] {
+fn sorted<const N: usize>(mut f: [usize; N]) -> [usize; N] {
     f.sort_unstable();
     f
 }
@@ -118,9 +182,30 @@ fn sorted(mut f: [usize; 3]) -> [usize; 3] {
 /// triangulated surface, curves along edges can only cross or touch at a vertex).
 pub fn check_curves(mesh: &TriMesh, curves: &[Curve]) -> Result<(), LandmarkError> {
     let n = mesh.num_vertices();
-    let edges: HashSet<[usize; 2]> = mesh.topology().edges().iter().copied().collect();
+    // Only the pairs and triples the curves have are looked up among the mesh's.
+    let in_range = |run: &&[usize]| run.iter().all(|&v| v < n);
+    let runs = |k: usize| {
+        curves
+            .iter()
+            .flat_map(move |c| c.vertices.windows(k))
+            .filter(in_range)
+    };
+    let pairs: HashSet<[usize; 2]> = runs(2).map(|r| sorted([r[0], r[1]])).collect();
+    let edges: HashSet<[usize; 2]> = mesh
+        .topology()
+        .edges()
+        .iter()
+        .filter(|e| pairs.contains(*e))
+        .copied()
+        .collect();
+    let triples: HashSet<[usize; 3]> = runs(3).map(|r| sorted([r[0], r[1], r[2]])).collect();
+    let faces: HashSet<[usize; 3]> = mesh
+        .faces()
+        .iter()
+        .map(|&f| sorted(f))
+        .filter(|f| triples.contains(f))
+        .collect();
     let boundary = mesh.topology().boundary_vertex_mask();
-    let faces = face_set(mesh);
     let mut owner: Vec<Option<usize>> = vec![None; n];
     for (c, curve) in curves.iter().enumerate() {
         if curve.vertices.len() < 2 {

@@ -16,7 +16,7 @@ mod flatten;
 mod matching;
 mod targets;
 
-pub use curves::{check_curves, target_positions, trace_curve, Curve};
+pub use curves::{check_curves, target_positions, trace_curve, Curve, FundusTracer};
 pub use disk::{cut_to_disk, patch_of_faces, Patch, Trimmed, PENINSULA_FRACTION};
 pub use error::LandmarkError;
 pub use flatten::{
