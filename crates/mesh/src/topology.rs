@@ -23,7 +23,7 @@ impl Topology {
     ///
     /// Faces must already have in-range, distinct vertex ids.
     pub fn new(num_vertices: usize, faces: &[[usize; 3]]) -> Result<Self, MeshError> {
-        let (edges, face_edges, edge_faces) = collect_edges(faces)?;
+        let (edges, face_edges, edge_faces) = collect_edges(num_vertices, faces)?;
         check_vertices_used(num_vertices, faces)?;
         check_vertex_fans(num_vertices, faces, &face_edges, &edge_faces)?;
         let boundary_loops = trace_boundary_loops(faces, &edges, &face_edges, &edge_faces);
@@ -93,21 +93,39 @@ impl Topology {
 
 type EdgeTables = (Vec<[usize; 2]>, Vec<[usize; 3]>, Vec<[Option<usize>; 2]>);
 
-fn collect_edges(faces: &[[usize; 3]]) -> Result<EdgeTables, MeshError> {
-    let mut index: HashMap<[usize; 2], usize> = HashMap::with_capacity(faces.len() * 2);
+/// Edges numbered in the order the faces first meet them. Each side is looked up among the
+/// edges already met at its lower vertex: a vertex has a handful, so scanning them is several
+/// times faster than hashing every side (this runs for every mesh the job builds).
+fn collect_edges(num_vertices: usize, faces: &[[usize; 3]]) -> Result<EdgeTables, MeshError> {
+    let sides = |face: [usize; 3]| (0..3).map(move |k| (face[k], face[(k + 1) % 3]));
+    // Room for every side at its lower vertex; the edges met there fill it from the start.
+    let mut start = vec![0; num_vertices + 1];
+    for (a, b) in faces.iter().flat_map(|&face| sides(face)) {
+        start[a.min(b) + 1] += 1;
+    }
+    for v in 0..num_vertices {
+        start[v + 1] += start[v];
+    }
+    let mut met: Vec<(usize, usize)> = vec![(usize::MAX, usize::MAX); start[num_vertices]];
+    let mut met_count = vec![0; num_vertices];
     let mut edges = Vec::with_capacity(faces.len() * 3 / 2 + 2);
     let mut edge_faces: Vec<[Option<usize>; 2]> = Vec::with_capacity(edges.capacity());
     let mut face_edges = Vec::with_capacity(faces.len());
     for (f, face) in faces.iter().enumerate() {
-        let mut sides = [0; 3];
-        for k in 0..3 {
-            let (a, b) = (face[k], face[(k + 1) % 3]);
+        let mut face_sides = [0; 3];
+        for (k, (a, b)) in sides(*face).enumerate() {
             let key = [a.min(b), a.max(b)];
-            let e = *index.entry(key).or_insert_with(|| {
-                edges.push(key);
-                edge_faces.push([None, None]);
-                edges.len() - 1
-            });
+            let at = &mut met[start[key[0]]..start[key[0]] + met_count[key[0]]];
+            let e = match at.iter().find(|&&(hi, _)| hi == key[1]) {
+                Some(&(_, e)) => e,
+                None => {
+                    edges.push(key);
+                    edge_faces.push([None, None]);
+                    met[start[key[0]] + met_count[key[0]]] = (key[1], edges.len() - 1);
+                    met_count[key[0]] += 1;
+                    edges.len() - 1
+                }
+            };
             let slot = usize::from(a > b);
             match edge_faces[e][slot] {
                 None => edge_faces[e][slot] = Some(f),
@@ -119,9 +137,9 @@ fn collect_edges(faces: &[[usize; 3]]) -> Result<EdgeTables, MeshError> {
                     })
                 }
             }
-            sides[k] = e;
+            face_sides[k] = e;
         }
-        face_edges.push(sides);
+        face_edges.push(face_sides);
     }
     Ok((edges, face_edges, edge_faces))
 }
