@@ -7,6 +7,7 @@ use anyhow::{bail, Result};
 use bhf_inpaint::{Initialization, PhaseSeconds};
 use bhf_mesh::{map_quality, MapQuality, TriMesh, C64};
 use bhf_stitch::{assemble, LocalSolution};
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// No face of a written map has a larger `|μ|` against the flattened surface.
@@ -52,10 +53,14 @@ pub struct BandReport {
 /// Places `solutions` (in plan order) and inpaints the bands; checks that no face is folded,
 /// none above [`MAX_ABS_MU`] or under [`MIN_JACOBIAN_RATIO`] × the median Jacobian, and every
 /// landmark on its target. A broken promise is an error: nothing may be written then.
-pub fn assemble_map(prepared: &Prepared, solutions: &[LocalSolution]) -> Result<Outcome> {
-    let mesh = prepared.mesh()?;
+/// `mesh` is [`Prepared::mesh`].
+pub fn assemble_map(
+    prepared: &Prepared,
+    mesh: &TriMesh,
+    solutions: &[LocalSolution],
+) -> Result<Outcome> {
     let uv = prepared.uv();
-    let assembly = assemble(&mesh, &uv, &prepared.plan, solutions, &prepared.options)?;
+    let assembly = assemble(mesh, &uv, &prepared.plan, solutions, &prepared.options)?;
     let bands = assembly
         .bands
         .iter()
@@ -94,7 +99,7 @@ pub fn assemble_map(prepared: &Prepared, solutions: &[LocalSolution]) -> Result<
         .flat_map(|c| c.vertices.iter().zip(&c.targets))
         .map(|(&v, &[x, y])| (map[v] - C64::new(x, y)).norm())
         .fold(0.0, f64::max);
-    let own = map_quality(&mesh, &map);
+    let own = map_quality(mesh, &map);
     check(&own, landmark_max_error)?;
     Ok(Outcome {
         map,
@@ -133,23 +138,18 @@ fn check(q: &MapQuality, landmark_max_error: f64) -> Result<()> {
 }
 
 /// The distortion of the flattening and of `outcome`'s map against each surface of the patch
-/// whose triangles are valid (a surface with a degenerate triangle is left out).
-pub fn measure(prepared: &Prepared, outcome: &Outcome) -> Distortion {
+/// whose triangles are valid (a surface with a degenerate triangle is left out), the surfaces
+/// measured in parallel. `mesh` is [`Prepared::mesh`]: its topology serves every surface.
+pub fn measure(prepared: &Prepared, mesh: &TriMesh, outcome: &Outcome) -> Distortion {
     let uv = prepared.uv();
-    // The surfaces share the patch's triangles: one topology serves them all.
-    let base = prepared.mesh().ok();
     let (flattening, map) = prepared
         .surfaces
-        .iter()
+        .par_iter()
         .filter_map(|(kind, positions)| {
-            let mesh = match &base {
-                Some(base) => base.with_positions(positions.clone()),
-                None => TriMesh::new(positions.clone(), prepared.faces.clone()),
-            }
-            .ok()?;
+            let surface = mesh.with_positions(positions.clone()).ok()?;
             Some((
-                (*kind, map_quality(&mesh, &uv)),
-                (*kind, map_quality(&mesh, &outcome.map)),
+                (*kind, map_quality(&surface, &uv)),
+                (*kind, map_quality(&surface, &outcome.map)),
             ))
         })
         .unzip();

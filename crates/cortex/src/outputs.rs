@@ -9,7 +9,7 @@ use crate::prepare::Prepared;
 use crate::qa::{flat_figure, qa_figure};
 use anyhow::{Context, Result};
 use bhf_io::{DataArray, MeshData, OutputSet, StringArray};
-use bhf_mesh::{differentials, Differential, C64};
+use bhf_mesh::{differentials, Differential, TriMesh, C64};
 use std::path::{Path, PathBuf};
 
 /// The files [`write_outputs`] writes into the output folder, the summary last.
@@ -26,11 +26,12 @@ pub const OUTPUTS: [&str; 9] = [
 ];
 
 /// Stages every output but the summary for `dir` in `outputs`; returns the final paths of all
-/// of them.
+/// of them. `mesh` is [`Prepared::mesh`].
 pub fn write_outputs(
     outputs: &mut OutputSet,
     dir: &Path,
     prepared: &Prepared,
+    mesh: &TriMesh,
     outcome: &Outcome,
     distortion: &Distortion,
 ) -> Result<Vec<String>> {
@@ -46,8 +47,7 @@ pub fn write_outputs(
         qa_png: put("qa.png")?,
     };
     let map = &outcome.map;
-    let mesh = prepared.mesh()?;
-    let d = differentials(&mesh, map);
+    let d = differentials(mesh, map);
     let fields = Fields::new(prepared, outcome, &d, mesh.face_areas());
     // The figures and the mesh files are independent: drawn and encoded side by side.
     let (files, figures) = rayon::join(

@@ -17,6 +17,7 @@ use bhf_stitch::{plan, Plan, Subproblem, Unit};
 use rstar::primitives::GeomWithData;
 use rstar::RTree;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 /// What assembly needs of the first stage, as plain data (stored as `plan.bin`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -107,11 +108,10 @@ impl Prepared {
 /// Cuts, flattens, traces, checks, targets and plans; returns the plain data and the units.
 pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)> {
     let mut clock = StageClock::new();
-    let surfaces = surfaces_of(inputs);
     let flattened = job.flattened();
     let display = job.display.unwrap_or(flattened);
     for kind in [flattened, display] {
-        if !surfaces.iter().any(|(k, _)| *k == kind) {
+        if positions_of(inputs, kind).is_none() {
             bail!(
                 "the {} surface needs the `{}` key of the config",
                 kind.name(),
@@ -119,12 +119,8 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
             );
         }
     }
-    let positions = &surfaces
-        .iter()
-        .find(|(k, _)| *k == flattened)
-        .expect("checked")
-        .1;
-    let patch = cut(positions, inputs)
+    let positions = positions_of(inputs, flattened).expect("checked");
+    let patch = cut(&positions, inputs)
         .with_context(|| format!("{}: cannot cut the surface to a disk", inputs.surface))?;
     clock.lap("cut");
     let anchors = inputs
@@ -255,12 +251,9 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
             peninsula_faces: patch.trimmed.peninsula_faces,
         },
         faces: patch.mesh.faces().to_vec(),
-        surfaces: surfaces
-            .iter()
-            .map(|(k, p)| (*k, patch.original.iter().map(|&v| p[v]).collect()))
-            .collect(),
+        surfaces: patch_surfaces(inputs, &patch.original),
         original: patch.original.clone(),
-        dropped: dropped_vertices(positions, &patch.original),
+        dropped: dropped_vertices(&positions, &patch.original),
         hemi: inputs.hemi,
         mirror: job.mirror,
         uv: flat.uv.iter().map(|z| [z.re, z.im]).collect(),
@@ -321,21 +314,35 @@ fn cut(positions: &[[f64; 3]], inputs: &Inputs) -> Result<Patch, LandmarkError> 
     Ok(patch)
 }
 
-/// Every surface given, with mid-thickness when both white and pial are.
-fn surfaces_of(inputs: &Inputs) -> Vec<(SurfaceKind, Vec<[f64; 3]>)> {
-    let mut surfaces = vec![(SurfaceKind::White, inputs.white.clone())];
+/// The positions of `kind` on every surface vertex, if the inputs give that surface
+/// (mid-thickness: both white and pial).
+fn positions_of(inputs: &Inputs, kind: SurfaceKind) -> Option<Cow<'_, [[f64; 3]]>> {
+    match kind {
+        SurfaceKind::White => Some(Cow::Borrowed(&inputs.white)),
+        SurfaceKind::Pial => inputs.pial.as_deref().map(Cow::Borrowed),
+        SurfaceKind::Midthickness => inputs.pial.as_ref().map(|pial| {
+            let mid = inputs.white.iter().zip(pial).map(|(w, p)| midpoint(w, p));
+            Cow::Owned(mid.collect())
+        }),
+        SurfaceKind::Inflated => inputs.inflated.as_deref().map(Cow::Borrowed),
+    }
+}
+
+fn midpoint(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|k| 0.5 * (a[k] + b[k]))
+}
+
+/// Every surface given on the patch vertices `kept`, mid-thickness with pial.
+fn patch_surfaces(inputs: &Inputs, kept: &[usize]) -> Vec<(SurfaceKind, Vec<[f64; 3]>)> {
+    let on_patch = |p: &[[f64; 3]]| kept.iter().map(|&v| p[v]).collect();
+    let mut surfaces = vec![(SurfaceKind::White, on_patch(&inputs.white))];
     if let Some(pial) = &inputs.pial {
-        let mid = inputs
-            .white
-            .iter()
-            .zip(pial)
-            .map(|(w, p)| [0, 1, 2].map(|k| 0.5 * (w[k] + p[k])))
-            .collect();
-        surfaces.push((SurfaceKind::Pial, pial.clone()));
-        surfaces.push((SurfaceKind::Midthickness, mid));
+        let mid = kept.iter().map(|&v| midpoint(&inputs.white[v], &pial[v]));
+        surfaces.push((SurfaceKind::Pial, on_patch(pial)));
+        surfaces.push((SurfaceKind::Midthickness, mid.collect()));
     }
     if let Some(inflated) = &inputs.inflated {
-        surfaces.push((SurfaceKind::Inflated, inflated.clone()));
+        surfaces.push((SurfaceKind::Inflated, on_patch(inflated)));
     }
     surfaces
 }

@@ -72,7 +72,9 @@ fn finish_keeping(
         seconds: solve,
         peak_mb: peak_resident_mb(),
     });
-    let outcome = assemble_map(prepared, solutions)?;
+    // Assembly, measures and files all use the patch on the flattened surface: built once.
+    let mesh = prepared.mesh()?;
+    let outcome = assemble_map(prepared, &mesh, solutions)?;
     clock.lap("assemble");
     let parts = outcome.band_seconds;
     for (part, seconds) in [
@@ -86,9 +88,9 @@ fn finish_keeping(
             peak_mb: None,
         });
     }
-    let distortion = measure(prepared, &outcome);
+    let distortion = measure(prepared, &mesh, &outcome);
     clock.lap("measure");
-    let outputs = write_outputs(outputs, output_dir, prepared, &outcome, &distortion)?;
+    let outputs = write_outputs(outputs, output_dir, prepared, &mesh, &outcome, &distortion)?;
     clock.lap("write");
     let summary = Summary::new(
         prepared,

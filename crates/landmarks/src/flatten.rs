@@ -96,12 +96,6 @@ pub fn flatten_to_disk(
         ));
     }
     let centre = anchors.map_or_else(|| farthest_from_boundary(mesh, boundary), |[c, _]| c);
-    let edges: Vec<(usize, usize, f64)> = topology
-        .edges()
-        .iter()
-        .zip(cotan_weights(mesh))
-        .map(|(&[a, b], w)| (a, b, w))
-        .collect();
     let mut fixed = vec![false; mesh.num_vertices()];
     for &v in boundary {
         fixed[v] = true;
@@ -112,7 +106,7 @@ pub fn flatten_to_disk(
     let solver = LinearBeltramiSolver::new(mesh, &conformal, &fixed)?;
     let mut repair = FlatteningRepair::default();
     let (mut angles, floored) =
-        boundary_angles(mesh.num_vertices(), &solver, &edges, boundary, centre);
+        boundary_angles(mesh, &solver, boundary, centre);
     repair.floored_boundary_vertices = floored;
     let place = |angles: &[f64]| {
         let mut values = vec![C64::new(0.0, 0.0); mesh.num_vertices()];
@@ -363,22 +357,23 @@ fn respace_boundary(
 /// Angles of the boundary vertices (in loop order) from the harmonic measure seen from
 /// `centre`: the flux of the discrete Green's function out through each boundary vertex, at
 /// least [`MIN_BOUNDARY_SHARE`] of the mean. Also returns how many vertices got that floor.
-/// `harmonic` is the Dirichlet solver of the cotangent Laplacian `edges` with the boundary
+/// `harmonic` is the Dirichlet solver of the mesh's cotangent Laplacian with the boundary
 /// fixed.
 fn boundary_angles(
-    n: usize,
+    mesh: &TriMesh,
     harmonic: &LinearBeltramiSolver,
-    edges: &[(usize, usize, f64)],
     boundary: &[usize],
     centre: usize,
 ) -> (Vec<f64>, usize) {
+    let n = mesh.num_vertices();
     // A unit source at the pole, 0 on the boundary: the Green's function itself (harmonic at
     // every other free vertex), from the harmonic map's own factorization.
     let mut source = vec![C64::new(0.0, 0.0); n];
     source[centre] = C64::new(1.0, 0.0);
     let green = harmonic.solve_with_sources(&vec![C64::new(0.0, 0.0); n], &source);
     let mut flux = vec![0.0; n];
-    for &(a, b, w) in edges {
+    let edges = mesh.topology().edges().iter().zip(cotan_weights(mesh));
+    for (&[a, b], w) in edges {
         flux[a] += w * (green[b].re - green[a].re);
         flux[b] += w * (green[a].re - green[b].re);
     }
