@@ -1058,7 +1058,10 @@ fn push_array(
     xml.push_str(&attrs);
     push_metadata(xml, meta);
     xml.push_str(extra);
-    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+    // The fastest level: float data compresses about as well as at the default level (a
+    // 164k-vertex flat map: 3.37 vs 3.42 MB, its data 2.36 vs 2.35 MB) in a fraction of the
+    // time (the two files: 0.45 s less).
+    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
     z.write_all(little_endian_bytes)
         .and_then(|_| z.flush())
         .map_err(|e| format!("compressing data failed: {e}"))?;
