@@ -2,17 +2,21 @@
 
 use crate::frames::{local_triangle, planar_triangle, signed_double_area};
 use crate::{MeshError, Topology, C64};
+use std::sync::Arc;
 
 /// A manifold, consistently oriented triangle mesh in 2D (all `z = 0`) or 3D.
 ///
 /// Planar meshes keep their global coordinates as the source domain (`x + iy`) and must be
 /// counter-clockwise; 3D faces are expressed in a local orthonormal frame of their plane
 /// (see [`TriMesh::source_triangle`]).
+///
+/// Meshes made by [`TriMesh::with_positions`] share their triangles and topology (reference
+/// counted): on a native-resolution hemisphere those are 40 MB per surface measured.
 #[derive(Debug, Clone)]
 pub struct TriMesh {
     positions: Vec<[f64; 3]>,
-    faces: Vec<[usize; 3]>,
-    topology: Topology,
+    faces: Arc<Vec<[usize; 3]>>,
+    topology: Arc<Topology>,
     source: Vec<[C64; 3]>,
     areas: Vec<f64>,
     planar: bool,
@@ -30,7 +34,7 @@ impl TriMesh {
     pub fn new(positions: Vec<[f64; 3]>, faces: Vec<[usize; 3]>) -> Result<Self, MeshError> {
         check_ids_and_coordinates(&positions, &faces)?;
         let topology = Topology::new(positions.len(), &faces)?;
-        Self::with_topology(positions, faces, topology)
+        Self::with_topology(positions, Arc::new(faces), Arc::new(topology))
     }
 
     /// The same triangles and topology with other vertex positions (`V × 3`), checked as
@@ -43,15 +47,19 @@ impl TriMesh {
             "one position per vertex"
         );
         check_ids_and_coordinates(&positions, &self.faces)?;
-        Self::with_topology(positions, self.faces.clone(), self.topology.clone())
+        Self::with_topology(
+            positions,
+            Arc::clone(&self.faces),
+            Arc::clone(&self.topology),
+        )
     }
 
     /// The mesh of checked ids and coordinates with its topology: each face's source
     /// triangle and area, refusing degenerate and (planar) clockwise faces.
     fn with_topology(
         positions: Vec<[f64; 3]>,
-        faces: Vec<[usize; 3]>,
-        topology: Topology,
+        faces: Arc<Vec<[usize; 3]>>,
+        topology: Arc<Topology>,
     ) -> Result<Self, MeshError> {
         let planar = positions.iter().all(|p| p[2] == 0.0);
         let mut source = Vec::with_capacity(faces.len());
