@@ -6,7 +6,7 @@ use crate::inputs::read_inputs;
 use crate::job::CortexJob;
 use crate::outputs::write_outputs;
 use crate::prepare::{prepare, Prepared};
-use crate::summary::{peak_resident_mb, Stage, StageClock, Summary};
+use crate::summary::{peak_resident_mb, release_free_memory, Stage, StageClock, Summary};
 use anyhow::Result;
 use bhf_io::OutputSet;
 use bhf_stitch::{solve_units, LocalSolution};
@@ -35,12 +35,14 @@ pub fn run_keeping(
     let inputs = read_inputs(job, config)?;
     read.lap("read");
     let (mut prepared, units) = prepare(job, &inputs)?;
+    release_free_memory();
     prepared.stages.splice(0..0, read.stages);
     let clock = Instant::now();
     let solutions = solve_units(&units, |s| on_unit(s.id, s.seconds))?;
     let solve = clock.elapsed().as_secs_f64();
     // Not needed any more: assembly and the files take the most memory, so free these first.
     drop((units, inputs));
+    release_free_memory();
     let (outcome, summary) =
         finish_keeping(&prepared, &solutions, solve, &job.output_dir, outputs)?;
     Ok((prepared, outcome, summary))
@@ -75,6 +77,7 @@ fn finish_keeping(
     // Assembly, measures and files all use the patch on the flattened surface: built once.
     let mesh = prepared.mesh()?;
     let outcome = assemble_map(prepared, &mesh, solutions)?;
+    release_free_memory();
     clock.lap("assemble");
     let parts = outcome.band_seconds;
     for (part, seconds) in [

@@ -123,6 +123,19 @@ impl StageClock {
     }
 }
 
+/// Hands the memory the stages so far have freed back to the system. glibc keeps freed memory
+/// in the arena of the thread that allocated it, where the other threads' allocations cannot
+/// reuse it, so each later stage's peak would pile on top of the earlier stages' leftovers
+/// (measured at 160k vertices on 2 threads: ~400 MB at the end instead of the flattening's
+/// 326 MB).
+pub fn release_free_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns the allocator's free pages; it touches no live memory.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
 /// The process's peak resident memory so far in MB, from `/proc/self/status` (`VmHWM`, kB).
 pub fn peak_resident_mb() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;

@@ -105,8 +105,7 @@ pub fn flatten_to_disk(
     let conformal = vec![C64::new(0.0, 0.0); mesh.num_faces()];
     let solver = LinearBeltramiSolver::new(mesh, &conformal, &fixed)?;
     let mut repair = FlatteningRepair::default();
-    let (mut angles, floored) =
-        boundary_angles(mesh, &solver, boundary, centre);
+    let (mut angles, floored) = boundary_angles(mesh, &solver, boundary, centre);
     repair.floored_boundary_vertices = floored;
     let place = |angles: &[f64]| {
         let mut values = vec![C64::new(0.0, 0.0); mesh.num_vertices()];
