@@ -177,9 +177,9 @@ pub(crate) fn bad_faces(mesh: &TriMesh, f: &[C64]) -> Vec<usize> {
     let d = differentials(mesh, f);
     let mut jacobians: Vec<f64> = d.iter().map(|x| x.jacobian()).collect();
     let floor = {
-        let mut sorted = jacobians.clone();
-        sorted.sort_by(f64::total_cmp);
-        MIN_JACOBIAN_RATIO * sorted[sorted.len() / 2]
+        let mut order = jacobians.clone();
+        let middle = order.len() / 2;
+        MIN_JACOBIAN_RATIO * *order.select_nth_unstable_by(middle, f64::total_cmp).1
     };
     jacobians.iter_mut().enumerate().for_each(|(t, j)| {
         if !(d[t].mu().norm() <= FLATTENING_MAX_ABS_MU) {

@@ -114,12 +114,15 @@ pub fn map_quality(mesh: &TriMesh, f: &[C64]) -> MapQuality {
         q.mean_abs_mu += areas[t] * m / source_area;
         q.mean_abs_log_area_ratio += areas[t] * (jacobians[t] * scale).ln().abs() / source_area;
     }
-    abs_mu.sort_by(f64::total_cmp);
-    q.p90_abs_mu = abs_mu[(abs_mu.len() - 1) * 9 / 10];
+    // Order statistics by selection, not sorting: the same values in linear time (a
+    // native-resolution map has 300,000 faces, and every stage measures its maps).
+    let at_p90 = (abs_mu.len() - 1) * 9 / 10;
+    q.p90_abs_mu = *abs_mu.select_nth_unstable_by(at_p90, f64::total_cmp).1;
     if q.flipped_faces == 0 {
-        let mut sorted = jacobians;
-        sorted.sort_by(f64::total_cmp);
-        q.min_jacobian_ratio = sorted[0] / sorted[sorted.len() / 2];
+        let smallest = jacobians.iter().copied().fold(f64::INFINITY, f64::min);
+        let mut order = jacobians;
+        let middle = order.len() / 2;
+        q.min_jacobian_ratio = smallest / *order.select_nth_unstable_by(middle, f64::total_cmp).1;
     }
     q
 }
