@@ -117,26 +117,16 @@ pub fn flatten_to_disk(
     let mut uv = place(&angles);
     repair.bad_faces = bad_faces(mesh, &uv).len();
     let neighbours = vertex_neighbours(mesh);
+    let mend = |uv: &mut [C64], rebuilds: &mut usize| {
+        rebuild_bad_faces(mesh, &neighbours, &on_boundary, uv, rebuilds)
+    };
     for _ in 0..RESPACING_ROUNDS {
-        let bad = rebuild_bad_faces(
-            mesh,
-            &neighbours,
-            &on_boundary,
-            &mut uv,
-            &mut repair.rebuilds,
-        )?;
+        let bad = mend(&mut uv, &mut repair.rebuilds)?;
         if bad.is_empty() {
             if let Some([centre, axis]) = anchors {
                 normalize(&mut uv, centre, axis);
                 // The Möbius map moves the vertices a little: mend what it may have spoiled.
-                let bad = rebuild_bad_faces(
-                    mesh,
-                    &neighbours,
-                    &on_boundary,
-                    &mut uv,
-                    &mut repair.rebuilds,
-                )?;
-                if !bad.is_empty() {
+                if !mend(&mut uv, &mut repair.rebuilds)?.is_empty() {
                     break;
                 }
             }
