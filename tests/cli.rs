@@ -546,6 +546,34 @@ fn the_main_job_matches_every_landmark_without_folding_in_both_modes() {
                 assert!(q["mean_abs_mu"].as_f64().unwrap() > 0.0, "{mode} {surface}");
             }
         }
+        // fsaverage5's flattening has faces to mend: the local rebuilds ran, and what they
+        // left keeps every promise below.
+        let repair = &s["flattening"]["repair"];
+        assert!(repair["bad_faces"].as_u64().unwrap() > 0, "{repair}");
+        assert!(repair["rebuilds"].as_u64().unwrap() > 0, "{repair}");
+        let stages: Vec<&str> = s["stages"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|stage| stage["name"].as_str().unwrap())
+            .collect();
+        assert_eq!(
+            stages,
+            [
+                "read",
+                "cut",
+                "flatten",
+                "trace",
+                "plan",
+                "solve",
+                "assemble",
+                "assemble.fill_mu",
+                "assemble.flow",
+                "assemble.restore",
+                "measure",
+                "write"
+            ]
+        );
         let flattened = &map["distortion"][s["flattened_surface"].as_str().unwrap()];
         assert!(flattened["max_abs_mu"].as_f64().unwrap() <= 0.95, "{mode}");
         assert!(
