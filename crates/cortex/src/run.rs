@@ -35,14 +35,12 @@ pub fn run_keeping(
     let inputs = read_inputs(job, config)?;
     read.lap("read");
     let (mut prepared, units) = prepare(job, &inputs)?;
-    release_free_memory();
     prepared.stages.splice(0..0, read.stages);
     let clock = Instant::now();
     let solutions = solve_units(&units, |s| on_unit(s.id, s.seconds))?;
     let solve = clock.elapsed().as_secs_f64();
     // Not needed any more: assembly and the files take the most memory, so free these first.
     drop((units, inputs));
-    release_free_memory();
     let (outcome, summary) =
         finish_keeping(&prepared, &solutions, solve, &job.output_dir, outputs)?;
     Ok((prepared, outcome, summary))

@@ -125,9 +125,10 @@ impl StageClock {
 
 /// Hands the memory the stages so far have freed back to the system. glibc keeps freed memory
 /// in the arena of the thread that allocated it, where the other threads' allocations cannot
-/// reuse it, so each later stage's peak would pile on top of the earlier stages' leftovers
-/// (measured at 160k vertices on 2 threads: ~400 MB at the end instead of the flattening's
-/// 326 MB).
+/// reuse it, so the last stages' peaks would pile on top of the earlier stages' leftovers
+/// (measured at 160k vertices on 2 threads: 380-390 MB at the end instead of the flattening's
+/// 326 MB). Called once, after the assembly: each call makes the pages touched again later
+/// fault in anew (after every stage it cost 0.1-0.2 s at that size).
 pub fn release_free_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: malloc_trim only returns the allocator's free pages; it touches no live memory.
