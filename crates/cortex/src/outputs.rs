@@ -56,6 +56,7 @@ pub fn write_outputs(
             bhf_io::write_atomic(&paths.flat_png, &flat_figure(prepared, map).to_png())?;
             let qa = qa_figure(
                 prepared,
+                mesh,
                 outcome,
                 distortion,
                 &fields.abs_mu,

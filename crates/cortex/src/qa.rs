@@ -6,13 +6,12 @@
 use crate::assemble::{Distortion, Outcome};
 use crate::job::{Hemi, SurfaceKind};
 use crate::prepare::Prepared;
-use bhf_mesh::C64;
+use bhf_mesh::{TriMesh, C64};
 use bhf_render::{
     category_color, colorbar, draw_face_field, draw_polyline, draw_scalar_field, draw_segments,
     hstack, mix, render_surface, text_size, titled, vstack, Camera, Colormap, Image, Rgb,
     SurfaceImage, View2, BLACK, WHITE,
 };
-use std::collections::BTreeMap;
 
 /// Side of each map panel, pixels.
 const PANEL: usize = 560;
@@ -63,12 +62,13 @@ pub fn flat_figure(prepared: &Prepared, map: &[C64]) -> Image {
 /// The QA page; `abs_mu` and `log_area` are the map's per-face |μ| and log area ratio.
 pub fn qa_figure(
     prepared: &Prepared,
+    mesh: &TriMesh,
     outcome: &Outcome,
     distortion: &Distortion,
     abs_mu: &[f64],
     log_area: &[f64],
 ) -> Image {
-    let page = Page::new(prepared, outcome);
+    let page = Page::new(prepared, mesh, outcome);
     let top = hstack(
         &[
             page.sulc_panel(),
@@ -106,15 +106,15 @@ pub fn qa_figure(
 /// What every panel of the page shares.
 struct Page<'a> {
     prepared: &'a Prepared,
+    /// The patch ([`Prepared::mesh`]): its edges and their faces.
+    mesh: &'a TriMesh,
     points: Vec<[f64; 2]>,
     /// Region (subproblem) of each face, if any.
     face_region: Vec<Option<usize>>,
-    /// Each mesh edge with its one or two faces.
-    edges: Vec<([usize; 2], Vec<usize>)>,
 }
 
 impl<'a> Page<'a> {
-    fn new(prepared: &'a Prepared, outcome: &Outcome) -> Self {
+    fn new(prepared: &'a Prepared, mesh: &'a TriMesh, outcome: &Outcome) -> Self {
         let mut face_region = vec![None; prepared.faces.len()];
         for s in &prepared.plan.subproblems {
             for &f in &s.region_faces {
@@ -123,27 +123,29 @@ impl<'a> Page<'a> {
                 }
             }
         }
-        let mut by_edge: BTreeMap<[usize; 2], Vec<usize>> = BTreeMap::new();
-        for (f, t) in prepared.faces.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                by_edge.entry([a.min(b), a.max(b)]).or_default().push(f);
-            }
-        }
         Page {
             prepared,
+            mesh,
             points: plane(&outcome.map),
             face_region,
-            edges: by_edge.into_iter().collect(),
         }
     }
 
     /// Segments of the edges `keep(faces of the edge)` selects, in the disk.
     fn segments(&self, keep: impl Fn(&[usize]) -> bool) -> Vec<[[f64; 2]; 2]> {
-        self.edges
+        let topology = self.mesh.topology();
+        topology
+            .edges()
             .iter()
-            .filter(|(_, faces)| keep(faces))
-            .map(|([a, b], _)| [self.points[*a], self.points[*b]])
+            .zip(topology.edge_faces())
+            .filter_map(|(&[a, b], sides)| {
+                let (mut faces, mut count) = ([0; 2], 0);
+                for &f in sides.iter().flatten() {
+                    faces[count] = f;
+                    count += 1;
+                }
+                keep(&faces[..count]).then(|| [self.points[a], self.points[b]])
+            })
             .collect()
     }
 
@@ -461,12 +463,7 @@ impl<'a> Page<'a> {
     }
 
     fn cut_vertices(&self) -> Vec<usize> {
-        let mut vs: Vec<usize> = self
-            .edges
-            .iter()
-            .filter(|(_, f)| f.len() == 1)
-            .flat_map(|(e, _)| *e)
-            .collect();
+        let mut vs: Vec<usize> = self.mesh.topology().boundary_loops().concat();
         vs.sort_unstable();
         vs.dedup();
         vs
