@@ -49,11 +49,15 @@ pub fn write_outputs(
     let map = &outcome.map;
     let d = differentials(mesh, map);
     let fields = Fields::new(prepared, outcome, &d, mesh.face_areas());
-    // The figures and the mesh files are independent: drawn and encoded side by side.
-    let (files, figures) = rayon::join(
-        || write_mesh_files(&paths, prepared, map, &d, &fields),
+    // The QA page and the other outputs are independent: drawn and encoded side by side (the
+    // page takes about as long as all the rest).
+    let (files, page) = rayon::join(
         || -> Result<()> {
+            write_mesh_files(&paths, prepared, map, &d, &fields)?;
             bhf_io::write_atomic(&paths.flat_png, &flat_figure(prepared, map).to_png())?;
+            Ok(())
+        },
+        || -> Result<()> {
             let qa = qa_figure(
                 prepared,
                 mesh,
@@ -67,7 +71,7 @@ pub fn write_outputs(
         },
     );
     files?;
-    figures?;
+    page?;
     Ok(OUTPUTS.iter().map(|f| shown(&dir.join(f))).collect())
 }
 
