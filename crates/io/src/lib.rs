@@ -27,8 +27,8 @@
 //! corrupt input are caught. Legacy files are parsed by this crate (versions 1.0 to 5.1, what
 //! VTK 9 and ParaView write), since vtkio's legacy parser reads neither version 5 nor VTK 9's
 //! metadata and aborts on corrupt counts. `.vtp` files are streamed to disk by this crate, one
-//! block of an array at a time: vtkio holds 3 to 4 copies of the whole file in memory. It depends on no other bhf crate, so any of them
-//! may use it.
+//! block of an array at a time: vtkio holds 3 to 4 copies of the whole file in memory. It
+//! depends on no other bhf crate, so any of them may use it.
 
 mod assemble;
 mod atomic;
