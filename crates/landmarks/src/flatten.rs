@@ -18,7 +18,7 @@
 
 use crate::LandmarkError;
 use bhf_mesh::{
-    beltrami_weights, cotan_weights, differentials, map_quality, DirichletSolver,
+    beltrami_weights, cotan_weights, differentials, map_quality, Differential, DirichletSolver,
     LinearBeltramiSolver, MapQuality, TriMesh, C64,
 };
 use std::f64::consts::PI;
@@ -164,7 +164,11 @@ fn normalize(uv: &mut [C64], centre: usize, axis: usize) {
 /// Faces folded, above [`FLATTENING_MAX_ABS_MU`], or below [`MIN_JACOBIAN_RATIO`] × the
 /// median Jacobian.
 pub(crate) fn bad_faces(mesh: &TriMesh, f: &[C64]) -> Vec<usize> {
-    let d = differentials(mesh, f);
+    bad_of(&differentials(mesh, f))
+}
+
+/// [`bad_faces`] of a map with the face differentials `d`.
+fn bad_of(d: &[Differential]) -> Vec<usize> {
     let mut jacobians: Vec<f64> = d.iter().map(|x| x.jacobian()).collect();
     let floor = {
         let mut order = jacobians.clone();
@@ -189,11 +193,12 @@ fn rebuild_bad_faces(
     rebuilds: &mut usize,
 ) -> Result<Vec<usize>, LandmarkError> {
     for _ in 0..REBUILDS_PER_ROUND {
-        let bad = bad_faces(mesh, f);
+        let d = differentials(mesh, f);
+        let bad = bad_of(&d);
         if bad.is_empty() {
             return Ok(bad);
         }
-        let mut mu: Vec<C64> = differentials(mesh, f).iter().map(|d| d.mu()).collect();
+        let mut mu: Vec<C64> = d.iter().map(|x| x.mu()).collect();
         for &t in &bad {
             mu[t] = lowered(mu[t]);
         }
