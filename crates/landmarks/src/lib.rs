@@ -3,7 +3,7 @@
 //!
 //! Owns: cutting a surface down to a topological disk ([`cut_to_disk`]), its conformal map
 //! onto the unit disk ([`flatten_to_disk`]), landmark curves traced along sulcal fundi
-//! ([`trace_curve`]), checked against each other ([`check_curves`]) and sent to their targets
+//! ([`trace_curve`]; [`FundusTracer`] for many curves on one patch), checked against each other ([`check_curves`]) and sent to their targets
 //! ([`target_positions`]), and the harmonic landmark-matching map with fold repair
 //! ([`match_landmarks`]).
 //!
