@@ -78,6 +78,7 @@ pub const MAX_THREADS: usize = 1024;
 
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
+    bhf_cortex::share_one_heap();
     init_logging();
     on_interrupt_remove_outputs()?;
     if std::env::var_os("BHF_FAER_PARALLEL").is_none() {

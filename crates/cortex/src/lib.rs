@@ -47,7 +47,7 @@ pub use registration::{register, Alignment, RegistrationJob, RegistrationSummary
 pub use resample::{read_disk_map, resample, DiskMap, DiskMapKind, Resampling};
 pub use run::{finish, run, run_keeping};
 pub use subdivision::Subdivision;
-pub use summary::{hex, peak_resident_mb, Quality, Stage, Summary};
+pub use summary::{hex, peak_resident_mb, share_one_heap, Quality, Stage, Summary};
 pub use targets::{compute_targets, Targets};
 pub use work::{
     assemble_dir, plan_to_dir, solve_file, FileEntry, Manifest, SolveReport, UnitEntry,

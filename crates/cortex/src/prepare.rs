@@ -5,7 +5,7 @@
 use crate::inputs::{shown, CurveInput, Inputs};
 use crate::job::{CortexJob, CurveTarget, Hemi, Mode, SurfaceKind};
 use crate::subdivision::Subdivision;
-use crate::summary::{Stage, StageClock};
+use crate::summary::{peak_resident_mb, Stage, StageClock};
 use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{
@@ -18,6 +18,7 @@ use rstar::primitives::GeomWithData;
 use rstar::RTree;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
+use std::time::Instant;
 
 /// What assembly needs of the first stage, as plain data (stored as `plan.bin`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -137,8 +138,21 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
             Ok([local(c)?, local(a)?])
         })
         .transpose()?;
-    let flat = flatten_to_disk(&patch.mesh, anchors)
-        .with_context(|| format!("{}: cannot flatten", inputs.surface))?;
+    // The curves, their checks and the patch's copies of the surfaces need the patch but not
+    // its flattening: they are made on another thread while it is computed.
+    let (flat, beside) = rayon::join(
+        || flatten_to_disk(&patch.mesh, anchors),
+        || {
+            let clock = Instant::now();
+            let sulc: Vec<f64> = patch.original.iter().map(|&v| inputs.sulc[v]).collect();
+            let curves = checked_curves(inputs, &patch, &sulc);
+            let trace_seconds = clock.elapsed().as_secs_f64();
+            let dropped = dropped_vertices(&positions, &patch.original);
+            let surfaces = patch_surfaces(inputs, &patch.original);
+            (sulc, curves, trace_seconds, dropped, surfaces)
+        },
+    );
+    let flat = flat.with_context(|| format!("{}: cannot flatten", inputs.surface))?;
     tracing::info!(
         "flattened {} vertices ({}) onto the disk: mean |mu| {:.4}, max |mu| {:.3}, {} faces repaired",
         patch.mesh.num_vertices(),
@@ -148,15 +162,13 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
         flat.repair.bad_faces
     );
     clock.lap("flatten");
-    let sulc: Vec<f64> = patch.original.iter().map(|&v| inputs.sulc[v]).collect();
-    let curves = curves_on_patch(inputs, &patch, &sulc)?;
-    clock.lap("trace");
-    check_curves(&patch.mesh, &curves).map_err(|e| {
-        anyhow::anyhow!(
-            "the landmark curves: {}",
-            on_surface(e, &patch, &inputs.subdivision)
-        )
-    })?;
+    let (sulc, curves, trace_seconds, dropped, surfaces) = beside;
+    let curves = curves?;
+    clock.stages.push(Stage {
+        name: "trace".into(),
+        seconds: trace_seconds,
+        peak_mb: peak_resident_mb(),
+    });
     let polylines: Vec<Vec<C64>> = inputs
         .curves
         .iter()
@@ -251,9 +263,9 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
             peninsula_faces: patch.trimmed.peninsula_faces,
         },
         faces: patch.mesh.faces().to_vec(),
-        surfaces: patch_surfaces(inputs, &patch.original),
+        surfaces,
         original: patch.original.clone(),
-        dropped: dropped_vertices(&positions, &patch.original),
+        dropped,
         hemi: inputs.hemi,
         mirror: job.mirror,
         uv: flat.uv.iter().map(|z| [z.re, z.im]).collect(),
@@ -353,6 +365,18 @@ fn needed_key(kind: SurfaceKind) -> &'static str {
         SurfaceKind::Midthickness | SurfaceKind::Pial => "pial",
         SurfaceKind::Inflated => "inflated",
     }
+}
+
+/// The input curves as patch vertex paths, checked.
+fn checked_curves(inputs: &Inputs, patch: &Patch, depth: &[f64]) -> Result<Vec<Curve>> {
+    let curves = curves_on_patch(inputs, patch, depth)?;
+    check_curves(&patch.mesh, &curves).map_err(|e| {
+        anyhow::anyhow!(
+            "the landmark curves: {}",
+            on_surface(e, patch, &inputs.subdivision)
+        )
+    })?;
+    Ok(curves)
 }
 
 /// The input curves as patch vertex paths.

@@ -137,6 +137,19 @@ pub fn release_free_memory() {
     }
 }
 
+/// Makes every thread allocate from one heap (glibc's arena). With a heap per thread, what one
+/// stage frees on one thread is not reused by the next stage's allocations on another, and
+/// the peak grows with the work that runs side by side (measured at 160k vertices: 365 MB
+/// instead of 322 MB, on 1 thread as on 2, once the flattening's setup ran on the pool).
+/// Call before any thread is started.
+pub fn share_one_heap() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets an allocator parameter; called before other threads exist.
+    unsafe {
+        libc::mallopt(libc::M_ARENA_MAX, 1);
+    }
+}
+
 /// The process's peak resident memory so far in MB, from `/proc/self/status` (`VmHWM`, kB).
 pub fn peak_resident_mb() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;

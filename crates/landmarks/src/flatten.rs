@@ -18,8 +18,8 @@
 
 use crate::LandmarkError;
 use bhf_mesh::{
-    beltrami_weights, cotan_weights, differentials, map_quality, Differential, DirichletSolver,
-    LinearBeltramiSolver, MapQuality, TriMesh, C64,
+    beltrami_weights_around, cotan_weights, differentials, map_quality, Differential,
+    DirichletSolver, LinearBeltramiSolver, MapQuality, TriMesh, C64,
 };
 use std::f64::consts::PI;
 
@@ -95,15 +95,22 @@ pub fn flatten_to_disk(
             v,
         ));
     }
-    let centre = anchors.map_or_else(|| farthest_from_boundary(mesh, boundary), |[c, _]| c);
     let mut fixed = vec![false; mesh.num_vertices()];
     for &v in boundary {
         fixed[v] = true;
     }
     // The linear Beltrami solver with μ = 0 is the cotangent-weight harmonic one: one
-    // factorization serves the Green's function and every placement of the boundary.
+    // factorization serves the Green's function and every placement of the boundary. Its
+    // setup needs neither the centre nor the neighbour lists, which are found meanwhile.
     let conformal = vec![C64::new(0.0, 0.0); mesh.num_faces()];
-    let solver = LinearBeltramiSolver::new(mesh, &conformal, &fixed)?;
+    let (solver, (centre, neighbours)) = rayon::join(
+        || LinearBeltramiSolver::new(mesh, &conformal, &fixed),
+        || {
+            let centre = anchors.map_or_else(|| farthest_from_boundary(mesh, boundary), |[c, _]| c);
+            (centre, vertex_neighbours(mesh))
+        },
+    );
+    let solver = solver?;
     let mut repair = FlatteningRepair::default();
     let (mut angles, floored) = boundary_angles(mesh, &solver, boundary, centre);
     repair.floored_boundary_vertices = floored;
@@ -116,7 +123,6 @@ pub fn flatten_to_disk(
     };
     let mut uv = place(&angles);
     repair.bad_faces = bad_faces(mesh, &uv).len();
-    let neighbours = vertex_neighbours(mesh);
     let mend = |uv: &mut [C64], rebuilds: &mut usize| {
         rebuild_bad_faces(mesh, &neighbours, &on_boundary, uv, rebuilds)
     };
@@ -229,9 +235,8 @@ fn rebuild_region(
         }
         node[v]
     };
-    let edges: Vec<(usize, usize, f64)> = beltrami_weights(mesh, mu)
+    let edges: Vec<(usize, usize, f64)> = beltrami_weights_around(mesh, mu, free)
         .into_iter()
-        .filter(|&(a, b, _)| free[a] || free[b])
         .map(|(a, b, w)| (number(a, &mut vertices), number(b, &mut vertices), w))
         .collect();
     let fixed: Vec<bool> = vertices.iter().map(|&v| !free[v]).collect();

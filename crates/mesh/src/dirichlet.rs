@@ -2,10 +2,14 @@
 //! harmonic and reweighted (TV) fills on the face graph.
 
 use crate::C64;
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
+    SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::{Mat, Side};
+use faer::{get_global_parallelism, Conj, Mat, Side};
 use std::sync::Arc;
 use thiserror::Error;
 
@@ -24,19 +28,23 @@ pub enum DirichletError {
 /// i.e. solves the weighted Laplace equation at every free node. The sparse Cholesky
 /// factorization of the free block is computed once and reused for every right-hand side;
 /// [`DirichletSolver::reweighted`] refactors new weights on the same graph without redoing
-/// the ordering and the symbolic analysis.
+/// the ordering and the symbolic analysis, which a [`DirichletPattern`] holds.
 pub struct DirichletSolver {
-    /// Per node: its index among the free nodes, or `None` if fixed.
-    free_index: Vec<Option<usize>>,
+    pattern: Arc<DirichletPattern>,
     /// Per free node, its couplings `(fixed node, weight)`.
     boundary: Vec<Vec<(usize, f64)>>,
-    pattern: Arc<Pattern>,
-    llt: Llt<usize, f64>,
+    /// The values of the Cholesky factor, laid out by `pattern.symbolic`.
+    factor: Vec<f64>,
 }
 
-/// What depends on the graph but not on its weights: the free block's sparsity, where each
-/// edge's weight lands in it, and the symbolic factorization.
-struct Pattern {
+/// What a Dirichlet problem's solver needs of the graph and its fixed nodes but not of the
+/// weights: the free block's sparsity, where each edge's weight lands in it, and the ordering
+/// and symbolic factorization. Built once, it serves every weighting of the graph, and it can
+/// be built while the weights are being computed.
+pub struct DirichletPattern {
+    /// Per node: its index among the free nodes, or `None` if fixed.
+    free_index: Vec<Option<usize>>,
+    free_count: usize,
     edges: Vec<[usize; 2]>,
     matrix: SymbolicSparseColMat<usize>,
     /// Per edge: the stored entries it adds `+w` to (diagonals of its free ends) and `−w` to
@@ -44,7 +52,7 @@ struct Pattern {
     /// Plain indices, not `Option`s: half the memory, which on a large mesh is tens of MB.
     plus: Vec<[usize; 2]>,
     minus: Vec<[usize; 2]>,
-    symbolic: SymbolicLlt<usize>,
+    symbolic: SymbolicCholesky<usize>,
 }
 
 impl DirichletSolver {
@@ -52,27 +60,29 @@ impl DirichletSolver {
     /// values. Weights may be negative (cotangent and Beltrami stiffness weights are) as long
     /// as the free block stays positive definite; otherwise the error is `Singular`.
     pub fn new(edges: &[(usize, usize, f64)], fixed: &[bool]) -> Result<Self, DirichletError> {
-        if !fixed.iter().any(|&f| f) {
-            return Err(DirichletError::NothingFixed);
-        }
-        let mut free_index = vec![None; fixed.len()];
-        let mut count = 0;
-        for (node, &is_fixed) in fixed.iter().enumerate() {
-            if !is_fixed {
-                free_index[node] = Some(count);
-                count += 1;
-            }
-        }
         check_weights(edges)?;
-        let pattern = Arc::new(Pattern::new(edges, &free_index, count)?);
-        Self::factor(free_index, pattern, edges)
+        let pairs: Vec<[usize; 2]> = edges.iter().map(|&(a, b, _)| [a, b]).collect();
+        let pattern = Arc::new(DirichletPattern::new(&pairs, fixed)?);
+        Self::factor(pattern, edges.iter().map(|e| e.2))
+    }
+
+    /// The solver of `pattern`'s graph with `weights`, one per edge in the pattern's order.
+    pub fn with_pattern(
+        pattern: Arc<DirichletPattern>,
+        weights: &[f64],
+    ) -> Result<Self, DirichletError> {
+        assert_eq!(weights.len(), pattern.edges.len(), "one weight per edge");
+        if let Some(e) = weights.iter().position(|w| !w.is_finite()) {
+            return Err(DirichletError::BadWeight(e, weights[e]));
+        }
+        Self::factor(pattern, weights.iter().copied())
     }
 
     /// The solver of the same graph and fixed nodes with new weights: `edges` must list the
     /// same `(a, b)` pairs in the same order as the ones this solver was built from.
     pub fn reweighted(&self, edges: &[(usize, usize, f64)]) -> Result<Self, DirichletError> {
         self.check_same_graph(edges)?;
-        Self::factor(self.free_index.clone(), Arc::clone(&self.pattern), edges)
+        Self::factor(Arc::clone(&self.pattern), edges.iter().map(|e| e.2))
     }
 
     /// [`DirichletSolver::reweighted`] in place of this solver: its numeric factorization is
@@ -81,13 +91,10 @@ impl DirichletSolver {
     pub fn into_reweighted(self, edges: &[(usize, usize, f64)]) -> Result<Self, DirichletError> {
         self.check_same_graph(edges)?;
         let Self {
-            free_index,
-            pattern,
-            llt,
-            ..
+            pattern, factor, ..
         } = self;
-        drop(llt);
-        Self::factor(free_index, pattern, edges)
+        drop(factor);
+        Self::factor(pattern, edges.iter().map(|e| e.2))
     }
 
     fn check_same_graph(&self, edges: &[(usize, usize, f64)]) -> Result<(), DirichletError> {
@@ -102,21 +109,22 @@ impl DirichletSolver {
         check_weights(edges)
     }
 
-    /// The numeric factorization of the free block with the weights of `edges`.
+    /// The numeric factorization of the free block with `weights` (one per pattern edge).
     fn factor(
-        free_index: Vec<Option<usize>>,
-        pattern: Arc<Pattern>,
-        edges: &[(usize, usize, f64)],
+        pattern: Arc<DirichletPattern>,
+        weights: impl Iterator<Item = f64>,
     ) -> Result<Self, DirichletError> {
+        let free_index = &pattern.free_index;
         let mut values = vec![0.0; pattern.matrix.compute_nnz()];
-        let mut boundary = vec![Vec::new(); count_free(&free_index)];
-        for (e, &(a, b, w)) in edges.iter().enumerate() {
+        let mut boundary = vec![Vec::new(); pattern.free_count];
+        for (e, w) in weights.enumerate() {
             for &slot in pattern.plus[e].iter().filter(|&&s| s != NO_SLOT) {
                 values[slot] += w;
             }
             for &slot in pattern.minus[e].iter().filter(|&&s| s != NO_SLOT) {
                 values[slot] -= w;
             }
+            let [a, b] = pattern.edges[e];
             for (i, j) in [(a, b), (b, a)] {
                 if let (Some(fi), None) = (free_index[i], free_index[j]) {
                     boundary[fi].push((j, w));
@@ -124,13 +132,26 @@ impl DirichletSolver {
             }
         }
         let matrix = SparseColMatRef::new(pattern.matrix.as_ref(), &values);
-        let llt = Llt::try_new_with_symbolic(pattern.symbolic.clone(), matrix, Side::Lower)
+        let symbolic = &pattern.symbolic;
+        let mut factor = vec![0.0; symbolic.len_val()];
+        let par = get_global_parallelism();
+        let mut scratch =
+            MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()));
+        symbolic
+            .factorize_numeric_llt(
+                &mut factor,
+                matrix,
+                Side::Lower,
+                Default::default(),
+                par,
+                MemStack::new(&mut scratch),
+                Default::default(),
+            )
             .map_err(|_| DirichletError::Singular)?;
         Ok(Self {
-            free_index,
-            boundary,
             pattern,
-            llt,
+            boundary,
+            factor,
         })
     }
 
@@ -144,6 +165,7 @@ impl DirichletSolver {
     /// [`DirichletSolver::solve`] with `sources` (`N`, fixed nodes' entries ignored) added to
     /// the right-hand side, `L_ff x_f = s_f − L_fk x_k`.
     pub fn solve_with_sources(&self, values: &[C64], sources: Option<&[C64]>) -> Vec<C64> {
+        let free_index = &self.pattern.free_index;
         let mut rhs = Mat::<f64>::zeros(self.boundary.len(), 2);
         for (fi, couplings) in self.boundary.iter().enumerate() {
             let s: C64 = couplings.iter().map(|&(j, w)| w * values[j]).sum();
@@ -151,18 +173,26 @@ impl DirichletSolver {
             rhs[(fi, 1)] = s.im;
         }
         if let Some(sources) = sources {
-            for (node, fi) in self.free_index.iter().enumerate() {
+            for (node, fi) in free_index.iter().enumerate() {
                 if let Some(fi) = *fi {
                     rhs[(fi, 0)] += sources[node].re;
                     rhs[(fi, 1)] += sources[node].im;
                 }
             }
         }
-        let x = self.llt.solve(&rhs);
+        let symbolic = &self.pattern.symbolic;
+        let par = get_global_parallelism();
+        let mut scratch = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(2, par));
+        LltRef::new(symbolic, &self.factor).solve_in_place_with_conj(
+            Conj::No,
+            rhs.as_mut(),
+            par,
+            MemStack::new(&mut scratch),
+        );
         let mut out = values.to_vec();
-        for (node, fi) in self.free_index.iter().enumerate() {
+        for (node, fi) in free_index.iter().enumerate() {
             if let Some(fi) = *fi {
-                out[node] = C64::new(x[(fi, 0)], x[(fi, 1)]);
+                out[node] = C64::new(rhs[(fi, 0)], rhs[(fi, 1)]);
             }
         }
         out
@@ -176,42 +206,43 @@ fn check_weights(edges: &[(usize, usize, f64)]) -> Result<(), DirichletError> {
     }
 }
 
-fn count_free(free_index: &[Option<usize>]) -> usize {
-    free_index.iter().filter(|f| f.is_some()).count()
-}
+/// faer factors supernodally when its flop count per factor entry exceeds 40 × this. With its
+/// default of 1, the 40k-vertex region of a 160k-vertex hemisphere's subproblem stays
+/// simplicial, and its landmark matching takes 0.63 s instead of 0.46 s; below 0.5 the small
+/// systems (a 10k-vertex hemisphere's) go supernodal too and get slower.
+const SUPERNODAL_THRESHOLD: SupernodalThreshold = SupernodalThreshold(0.5);
 
 /// No stored entry.
 const NO_SLOT: usize = usize::MAX;
 
-impl Pattern {
-    fn new(
-        edges: &[(usize, usize, f64)],
-        free_index: &[Option<usize>],
-        count: usize,
-    ) -> Result<Self, DirichletError> {
+impl DirichletPattern {
+    /// The pattern of the graph `edges` (pairs of nodes `0..fixed.len()`, each once) with the
+    /// nodes flagged in `fixed` given. Errors: nothing fixed; a free block that cannot be
+    /// factored.
+    pub fn new(edges: &[[usize; 2]], fixed: &[bool]) -> Result<Self, DirichletError> {
+        if !fixed.iter().any(|&f| f) {
+            return Err(DirichletError::NothingFixed);
+        }
+        let mut free_index = vec![None; fixed.len()];
+        let mut count = 0;
+        for (node, &is_fixed) in fixed.iter().enumerate() {
+            if !is_fixed {
+                free_index[node] = Some(count);
+                count += 1;
+            }
+        }
         // Assembled once with unit entries, only for the layout: sprs sorts and merges.
         let mut triplets = sprs::TriMat::new((count, count));
         for fi in 0..count {
             triplets.add_triplet(fi, fi, 1.0);
         }
-        for &(a, b, _) in edges {
+        for &[a, b] in edges {
             if let (Some(fa), Some(fb)) = (free_index[a], free_index[b]) {
                 triplets.add_triplet(fa, fb, 1.0);
                 triplets.add_triplet(fb, fa, 1.0);
             }
         }
         let csc: sprs::CsMat<f64> = triplets.to_csc();
-        let slot = |i: usize, j: usize| csc.nnz_index(i, j).map_or(NO_SLOT, |n| n.0);
-        let diagonal = |f: Option<usize>| f.map_or(NO_SLOT, |f| slot(f, f));
-        let (mut plus, mut minus) = (Vec::with_capacity(edges.len()), Vec::new());
-        for &(a, b, _) in edges {
-            let (fa, fb) = (free_index[a], free_index[b]);
-            plus.push([diagonal(fa), diagonal(fb)]);
-            minus.push(match (fa, fb) {
-                (Some(fa), Some(fb)) => [slot(fa, fb), slot(fb, fa)],
-                _ => [NO_SLOT; 2],
-            });
-        }
         let matrix = SymbolicSparseColMat::new_checked(
             count,
             count,
@@ -219,16 +250,59 @@ impl Pattern {
             None,
             csc.indices().to_vec(),
         );
-        let symbolic = SymbolicLlt::try_new(matrix.as_ref(), Side::Lower)
-            .map_err(|_| DirichletError::Singular)?;
+        // The ordering and the slot lookups are independent: on a large graph each is a
+        // sizeable share of the setup.
+        let (symbolic, (plus, minus)) = rayon::join(
+            || symbolic_cholesky(&matrix),
+            || slots(&csc, edges, &free_index),
+        );
         Ok(Self {
-            edges: edges.iter().map(|&(a, b, _)| [a, b]).collect(),
+            free_index,
+            free_count: count,
+            edges: edges.to_vec(),
             matrix,
             plus,
             minus,
-            symbolic,
+            symbolic: symbolic?,
         })
     }
+
+    /// The number of edges, the length of the weights [`DirichletSolver::with_pattern`] takes.
+    pub fn num_edges(&self) -> usize {
+        self.edges.len()
+    }
+}
+
+fn symbolic_cholesky(
+    matrix: &SymbolicSparseColMat<usize>,
+) -> Result<SymbolicCholesky<usize>, DirichletError> {
+    let params = CholeskySymbolicParams {
+        supernodal_flop_ratio_threshold: SUPERNODAL_THRESHOLD,
+        ..Default::default()
+    };
+    factorize_symbolic_cholesky(matrix.as_ref(), Side::Lower, SymmetricOrdering::Amd, params)
+        .map_err(|_| DirichletError::Singular)
+}
+
+/// Per edge, the stored entries of `csc` its weight adds to and subtracts from.
+#[allow(clippy::type_complexity)]
+fn slots(
+    csc: &sprs::CsMat<f64>,
+    edges: &[[usize; 2]],
+    free_index: &[Option<usize>],
+) -> (Vec<[usize; 2]>, Vec<[usize; 2]>) {
+    let slot = |i: usize, j: usize| csc.nnz_index(i, j).map_or(NO_SLOT, |n| n.0);
+    let diagonal = |f: Option<usize>| f.map_or(NO_SLOT, |f| slot(f, f));
+    let (mut plus, mut minus) = (Vec::with_capacity(edges.len()), Vec::new());
+    for &[a, b] in edges {
+        let (fa, fb) = (free_index[a], free_index[b]);
+        plus.push([diagonal(fa), diagonal(fb)]);
+        minus.push(match (fa, fb) {
+            (Some(fa), Some(fb)) => [slot(fa, fb), slot(fb, fa)],
+            _ => [NO_SLOT; 2],
+        });
+    }
+    (plus, minus)
 }
 
 #[cfg(test)]

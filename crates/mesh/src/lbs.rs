@@ -1,7 +1,8 @@
 //! The linear Beltrami solver (`docs/method.md` §6; Lui, Lam, Wong, Gu 2013): the map with
 //! a given Beltrami coefficient and given values on some vertices, from one sparse solve.
 
-use crate::{DirichletError, DirichletSolver, TriMesh, C64};
+use crate::{DirichletError, DirichletPattern, DirichletSolver, TriMesh, C64};
+use std::sync::Arc;
 
 /// The P1 stiffness of `∇·(A_μ ∇u)` as graph weights `(a, b, −K_ab)`, one entry per edge of
 /// the mesh (the sum over the faces on either side), in the topology's edge order: half the
@@ -10,10 +11,46 @@ use crate::{DirichletError, DirichletSolver, TriMesh, C64};
 /// `A_μ = 1/(1−|μ|²) [[(ρ−1)²+τ², −2τ], [−2τ, (1+ρ)²+τ²]]` for `μ = ρ + iτ` (in each face's
 /// source frame); with `μ = 0` these are the cotangent weights. `mu`: `F` values, `|μ| < 1`.
 pub fn beltrami_weights(mesh: &TriMesh, mu: &[C64]) -> Vec<(usize, usize, f64)> {
+    mesh.topology()
+        .edges()
+        .iter()
+        .zip(beltrami_stiffness(mesh, mu))
+        .map(|(&[a, b], w)| (a, b, w))
+        .collect()
+}
+
+/// The entries of [`beltrami_weights`] whose edge has an end flagged in `free` (`V`), in the
+/// same order and with the same bits, from the faces around those vertices only: a local
+/// rebuild of a large mesh then costs what its region does.
+pub fn beltrami_weights_around(
+    mesh: &TriMesh,
+    mu: &[C64],
+    free: &[bool],
+) -> Vec<(usize, usize, f64)> {
+    assert_eq!(free.len(), mesh.num_vertices(), "one flag per vertex");
+    let faces = (0..mesh.num_faces()).filter(|&t| mesh.faces()[t].iter().any(|&v| free[v]));
+    let weights = stiffness_of(mesh, mu, faces);
+    mesh.topology()
+        .edges()
+        .iter()
+        .zip(weights)
+        .filter(|(&[a, b], _)| free[a] || free[b])
+        .map(|(&[a, b], w)| (a, b, w))
+        .collect()
+}
+
+/// The weights of [`beltrami_weights`] alone, in the topology's edge order.
+fn beltrami_stiffness(mesh: &TriMesh, mu: &[C64]) -> Vec<f64> {
+    stiffness_of(mesh, mu, 0..mesh.num_faces())
+}
+
+/// The per-edge sums of the stiffness of `faces` (ascending, so that each edge adds its faces
+/// in the same order whichever faces are listed), 0 on edges of no listed face.
+fn stiffness_of(mesh: &TriMesh, mu: &[C64], faces: impl Iterator<Item = usize>) -> Vec<f64> {
     assert_eq!(mu.len(), mesh.num_faces(), "one μ per face");
     let face_edges = mesh.topology().face_edges();
     let mut weights = vec![0.0; mesh.topology().edges().len()];
-    for t in 0..mesh.num_faces() {
+    for t in faces {
         let z = mesh.source_triangle(t);
         let area = mesh.face_areas()[t];
         // ∇φ_i = rot90(z_{i+2} − z_{i+1}) / (2 area), for the counter-clockwise source triangle.
@@ -37,12 +74,7 @@ pub fn beltrami_weights(mesh: &TriMesh, mu: &[C64]) -> Vec<(usize, usize, f64)> 
             weights[face_edges[t][i]] -= k;
         }
     }
-    mesh.topology()
-        .edges()
-        .iter()
-        .zip(weights)
-        .map(|(&[a, b], w)| (a, b, w))
-        .collect()
+    weights
 }
 
 /// Solves `∇·(A_μ ∇u) = ∇·(A_μ ∇v) = 0` for `f = u + iv` on the free vertices, with the values
@@ -54,8 +86,13 @@ pub struct LinearBeltramiSolver {
 impl LinearBeltramiSolver {
     /// `mu`: `F` values (`|μ| < 1`); `fixed`: `V` flags.
     pub fn new(mesh: &TriMesh, mu: &[C64], fixed: &[bool]) -> Result<Self, DirichletError> {
+        // The pattern needs only the graph: it is analysed while the weights are computed.
+        let (weights, pattern) = rayon::join(
+            || beltrami_stiffness(mesh, mu),
+            || DirichletPattern::new(mesh.topology().edges(), fixed),
+        );
         Ok(Self {
-            solver: DirichletSolver::new(&beltrami_weights(mesh, mu), fixed)?,
+            solver: DirichletSolver::with_pattern(Arc::new(pattern?), &weights)?,
         })
     }
 
@@ -101,6 +138,24 @@ mod tests {
         }
         for (edge, w) in mesh.topology().edges().iter().zip(cotan_weights(&mesh)) {
             assert!((summed[edge] - w).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn weights_around_some_vertices_are_the_full_ones_restricted() {
+        let mesh = grid(12);
+        let truth = AnalyticMap::Distorted.apply(&mesh.source_points());
+        let mu = beltrami_coefficients(&mesh, &truth);
+        let free: Vec<bool> = (0..mesh.num_vertices()).map(|v| v % 7 == 3).collect();
+        let full: Vec<_> = beltrami_weights(&mesh, &mu)
+            .into_iter()
+            .filter(|&(a, b, _)| free[a] || free[b])
+            .collect();
+        let around = beltrami_weights_around(&mesh, &mu, &free);
+        assert!(!around.is_empty());
+        assert_eq!(around.len(), full.len());
+        for (x, y) in around.iter().zip(&full) {
+            assert_eq!((x.0, x.1, x.2.to_bits()), (y.0, y.1, y.2.to_bits()));
         }
     }
 

@@ -33,11 +33,11 @@ mod subdivide;
 mod topology;
 
 pub use analytic::AnalyticMap;
-pub use dirichlet::{DirichletError, DirichletSolver};
+pub use dirichlet::{DirichletError, DirichletPattern, DirichletSolver};
 pub use error::MeshError;
 pub use grid::grid;
 pub use laplacian::{cotan_weights, dual_edges};
-pub use lbs::{beltrami_weights, LinearBeltramiSolver};
+pub use lbs::{beltrami_weights, beltrami_weights_around, LinearBeltramiSolver};
 pub use mesh::TriMesh;
 pub use plmap::{
     beltrami_coefficients, count_flipped, differential, differentials, distortion_threshold,
