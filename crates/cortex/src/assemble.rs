@@ -6,7 +6,7 @@ use crate::prepare::Prepared;
 use anyhow::{bail, Result};
 use bhf_inpaint::{Initialization, PhaseSeconds};
 use bhf_mesh::{map_quality, MapQuality, TriMesh, C64};
-use bhf_stitch::{assemble, LocalSolution};
+use bhf_stitch::{assemble_with, set_up_bands, BandSetup, LocalSolution};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -50,17 +50,40 @@ pub struct BandReport {
     pub mu_residual: f64,
 }
 
+/// What the assembly and its measures need that no local solution changes: the patch as a
+/// mesh on the flattened surface, its bands set up for their inpainting, and the flattening's
+/// distortion against each surface. [`run`](crate::run) makes it while the units are solved.
+pub struct Groundwork {
+    pub mesh: TriMesh,
+    bands: Vec<Option<BandSetup>>,
+    flattening: Vec<(SurfaceKind, MapQuality)>,
+}
+
+/// The [`Groundwork`] of `prepared`.
+pub fn groundwork(prepared: &Prepared) -> Result<Groundwork> {
+    let mesh = prepared.mesh()?;
+    let (bands, flattening) = rayon::join(
+        || set_up_bands(&mesh, &prepared.plan, &prepared.options),
+        || against_surfaces(prepared, &mesh, &prepared.uv()),
+    );
+    Ok(Groundwork {
+        bands: bands?,
+        flattening,
+        mesh,
+    })
+}
+
 /// Places `solutions` (in plan order) and inpaints the bands; checks that no face is folded,
 /// none above [`MAX_ABS_MU`] or under [`MIN_JACOBIAN_RATIO`] × the median Jacobian, and every
 /// landmark on its target. A broken promise is an error: nothing may be written then.
-/// `mesh` is [`Prepared::mesh`].
 pub fn assemble_map(
     prepared: &Prepared,
-    mesh: &TriMesh,
+    groundwork: &Groundwork,
     solutions: &[LocalSolution],
 ) -> Result<Outcome> {
+    let mesh = &groundwork.mesh;
     let uv = prepared.uv();
-    let assembly = assemble(mesh, &uv, &prepared.plan, solutions, &prepared.options)?;
+    let assembly = assemble_with(&uv, &prepared.plan, solutions, &groundwork.bands)?;
     let bands = assembly
         .bands
         .iter()
@@ -138,20 +161,28 @@ fn check(q: &MapQuality, landmark_max_error: f64) -> Result<()> {
 }
 
 /// The distortion of the flattening and of `outcome`'s map against each surface of the patch
-/// whose triangles are valid (a surface with a degenerate triangle is left out), the surfaces
-/// measured in parallel. `mesh` is [`Prepared::mesh`]: its topology serves every surface.
-pub fn measure(prepared: &Prepared, mesh: &TriMesh, outcome: &Outcome) -> Distortion {
-    let uv = prepared.uv();
-    let (flattening, map) = prepared
+/// whose triangles are valid (a surface with a degenerate triangle is left out).
+pub fn measure(prepared: &Prepared, groundwork: &Groundwork, outcome: &Outcome) -> Distortion {
+    Distortion {
+        flattening: groundwork.flattening.clone(),
+        map: against_surfaces(prepared, &groundwork.mesh, &outcome.map),
+    }
+}
+
+/// The distortion of `map` (`V`) against each surface of the patch whose triangles are valid,
+/// the surfaces measured in parallel. `mesh` is [`Prepared::mesh`]: its topology serves every
+/// surface.
+fn against_surfaces(
+    prepared: &Prepared,
+    mesh: &TriMesh,
+    map: &[C64],
+) -> Vec<(SurfaceKind, MapQuality)> {
+    prepared
         .surfaces
         .par_iter()
         .filter_map(|(kind, positions)| {
             let surface = mesh.with_positions(positions.clone()).ok()?;
-            Some((
-                (*kind, map_quality(&surface, &uv)),
-                (*kind, map_quality(&surface, &outcome.map)),
-            ))
+            Some((*kind, map_quality(&surface, map)))
         })
-        .unzip();
-    Distortion { flattening, map }
+        .collect()
 }

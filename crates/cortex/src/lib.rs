@@ -33,7 +33,9 @@ mod summary;
 mod targets;
 mod work;
 
-pub use assemble::{assemble_map, measure, BandReport, Distortion, Outcome, MAX_ABS_MU};
+pub use assemble::{
+    assemble_map, groundwork, measure, BandReport, Distortion, Groundwork, Outcome, MAX_ABS_MU,
+};
 pub use files::{files, Files};
 pub use inputs::{read_inputs, CurveInput, InputCurve, Inputs};
 pub use job::{

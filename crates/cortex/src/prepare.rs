@@ -138,8 +138,8 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
             Ok([local(c)?, local(a)?])
         })
         .transpose()?;
-    // The curves, their checks and the patch's copies of the surfaces need the patch but not
-    // its flattening: they are made on another thread while it is computed.
+    // The curves and their checks need the patch but not its flattening: they are made on
+    // another thread while it is computed.
     let (flat, beside) = rayon::join(
         || flatten_to_disk(&patch.mesh, anchors),
         || {
@@ -148,8 +148,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
             let curves = checked_curves(inputs, &patch, &sulc);
             let trace_seconds = clock.elapsed().as_secs_f64();
             let dropped = dropped_vertices(&positions, &patch.original);
-            let surfaces = patch_surfaces(inputs, &patch.original);
-            (sulc, curves, trace_seconds, dropped, surfaces)
+            (sulc, curves, trace_seconds, dropped)
         },
     );
     let flat = flat.with_context(|| format!("{}: cannot flatten", inputs.surface))?;
@@ -162,7 +161,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
         flat.repair.bad_faces
     );
     clock.lap("flatten");
-    let (sulc, curves, trace_seconds, dropped, surfaces) = beside;
+    let (sulc, curves, trace_seconds, dropped) = beside;
     let curves = curves?;
     clock.stages.push(Stage {
         name: "trace".into(),
@@ -263,7 +262,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
             peninsula_faces: patch.trimmed.peninsula_faces,
         },
         faces: patch.mesh.faces().to_vec(),
-        surfaces,
+        surfaces: patch_surfaces(inputs, &patch.original),
         original: patch.original.clone(),
         dropped,
         hemi: inputs.hemi,

@@ -1,7 +1,7 @@
 //! The main job in one process: read, prepare, solve every unit in parallel (results streamed
 //! as they finish), assemble, write; and the part after the solves that `bhf assemble` shares.
 
-use crate::assemble::{assemble_map, measure, Outcome};
+use crate::assemble::{assemble_map, groundwork, measure, Groundwork, Outcome};
 use crate::inputs::read_inputs;
 use crate::job::CortexJob;
 use crate::outputs::write_outputs;
@@ -9,7 +9,7 @@ use crate::prepare::{prepare, Prepared};
 use crate::summary::{peak_resident_mb, release_free_memory, Stage, StageClock, Summary};
 use anyhow::Result;
 use bhf_io::OutputSet;
-use bhf_stitch::{solve_units, LocalSolution};
+use bhf_stitch::{solve_units_beside, LocalSolution};
 use std::path::Path;
 use std::time::Instant;
 
@@ -37,12 +37,26 @@ pub fn run_keeping(
     let (mut prepared, units) = prepare(job, &inputs)?;
     prepared.stages.splice(0..0, read.stages);
     let clock = Instant::now();
-    let solutions = solve_units(&units, |s| on_unit(s.id, s.seconds))?;
+    // The units differ in size: what the assembly needs of the plan alone takes the threads
+    // the smaller ones leave idle.
+    let (solutions, groundwork) = solve_units_beside(
+        &units,
+        |s| on_unit(s.id, s.seconds),
+        || groundwork(&prepared),
+    );
+    let (solutions, groundwork) = (solutions?, groundwork?);
     let solve = clock.elapsed().as_secs_f64();
     // Not needed any more: assembly and the files take the most memory, so free these first.
     drop((units, inputs));
-    let (outcome, summary) =
-        finish_keeping(&prepared, &solutions, solve, &job.output_dir, outputs)?;
+    let (outcome, summary) = finish_keeping(
+        &prepared,
+        &groundwork,
+        StageClock::new(),
+        &solutions,
+        solve,
+        &job.output_dir,
+        outputs,
+    )?;
     Ok((prepared, outcome, summary))
 }
 
@@ -56,25 +70,38 @@ pub fn finish(
     output_dir: &Path,
     outputs: &mut OutputSet,
 ) -> Result<Summary> {
-    finish_keeping(prepared, solutions, solve, output_dir, outputs).map(|(_, summary)| summary)
+    // Here the groundwork is part of the assembly: its stage's clock starts before it.
+    let clock = StageClock::new();
+    let groundwork = groundwork(prepared)?;
+    finish_keeping(
+        prepared,
+        &groundwork,
+        clock,
+        solutions,
+        solve,
+        output_dir,
+        outputs,
+    )
+    .map(|(_, summary)| summary)
 }
 
+/// [`finish`] with the groundwork made; `clock` started when the assembly did.
 fn finish_keeping(
     prepared: &Prepared,
+    groundwork: &Groundwork,
+    mut clock: StageClock,
     solutions: &[LocalSolution],
     solve: f64,
     output_dir: &Path,
     outputs: &mut OutputSet,
 ) -> Result<(Outcome, Summary)> {
-    let mut clock = StageClock::new();
     clock.stages.push(Stage {
         name: "solve".into(),
         seconds: solve,
         peak_mb: peak_resident_mb(),
     });
-    // Assembly, measures and files all use the patch on the flattened surface: built once.
-    let mesh = prepared.mesh()?;
-    let outcome = assemble_map(prepared, &mesh, solutions)?;
+    let mesh = &groundwork.mesh;
+    let outcome = assemble_map(prepared, groundwork, solutions)?;
     release_free_memory();
     clock.lap("assemble");
     let parts = outcome.band_seconds;
@@ -89,9 +116,9 @@ fn finish_keeping(
             peak_mb: None,
         });
     }
-    let distortion = measure(prepared, &mesh, &outcome);
+    let distortion = measure(prepared, groundwork, &outcome);
     clock.lap("measure");
-    let outputs = write_outputs(outputs, output_dir, prepared, &mesh, &outcome, &distortion)?;
+    let outputs = write_outputs(outputs, output_dir, prepared, mesh, &outcome, &distortion)?;
     clock.lap("write");
     let summary = Summary::new(
         prepared,

@@ -1,7 +1,7 @@
 //! Algorithm 1 of the paper: inpaint a diffeomorphism into the unknown region from its
 //! Beltrami coefficient.
 
-use crate::{fill_mu, InpaintError, MuFill, Restorer, TvOptions};
+use crate::{InpaintError, MuFill, MuFiller, Restorer, TvOptions};
 use bhf_flow::{
     adaptive_step, flow_direction_with, mu_residual_l2, AdaptiveStep, FixedPoints, Solver,
     StepOptions,
@@ -126,19 +126,9 @@ pub fn inpaint(
     options: &InpaintOptions,
     progress: impl FnMut(&InpaintRecord),
 ) -> Result<Inpainting, InpaintError> {
-    let problem = Problem::new(mesh, f0, unknown, options)?;
-    match options.solver {
-        Solver::Bhf => flow_inpainting(
-            mesh,
-            f0,
-            None,
-            problem,
-            options,
-            progress,
-            &mut PhaseSeconds::default(),
-        ),
-        Solver::Lbs => problem.linear_beltrami(mesh, f0)?.checked(),
-    }
+    InpaintSetup::new(mesh, unknown, options)?
+        .inpaint(mesh, f0, None, progress)
+        .map(|(result, _)| result)
 }
 
 /// [`inpaint`] with the flow's start given: `start` (`V`) is a diffeomorphism equal to `f0`
@@ -175,30 +165,7 @@ pub fn inpaint_from_timed(
     options: &InpaintOptions,
     progress: impl FnMut(&InpaintRecord),
 ) -> Result<(Inpainting, PhaseSeconds), InpaintError> {
-    let clock = Instant::now();
-    let problem = Problem::new(mesh, f0, unknown, options)?;
-    let mut seconds = PhaseSeconds {
-        fill_mu: clock.elapsed().as_secs_f64(),
-        ..PhaseSeconds::default()
-    };
-    let result = match options.solver {
-        Solver::Bhf => flow_inpainting(
-            mesh,
-            f0,
-            Some(start),
-            problem,
-            options,
-            progress,
-            &mut seconds,
-        )?,
-        Solver::Lbs => {
-            let clock = Instant::now();
-            let result = problem.linear_beltrami(mesh, f0)?.checked()?;
-            seconds.flow = clock.elapsed().as_secs_f64();
-            result
-        }
-    };
-    Ok((result, seconds))
+    InpaintSetup::new(mesh, unknown, options)?.inpaint(mesh, f0, Some(start), progress)
 }
 
 /// The linear Beltrami solution of the inpainting problem: the target μ of [`inpaint`] (the
@@ -211,7 +178,9 @@ pub fn linear_beltrami_inpainting(
     unknown: &[bool],
     options: &InpaintOptions,
 ) -> Result<LinearBeltramiInpainting, InpaintError> {
-    Problem::new(mesh, f0, unknown, options)?.linear_beltrami(mesh, f0)
+    let setup = InpaintSetup::new(mesh, unknown, options)?;
+    let target = setup.target(mesh, f0)?;
+    setup.linear_beltrami(mesh, f0, target)
 }
 
 /// What [`linear_beltrami_inpainting`] makes: a map equal to `f0` on the known vertices,
@@ -245,18 +214,28 @@ impl LinearBeltramiInpainting {
     }
 }
 
-/// The checked input of an inpainting and its target μ, which both solvers share.
-struct Problem {
+/// What an inpainting needs of the mesh and of which vertices are unknown, but not of the
+/// known values: the mask's checks, the μ fill's factorization, the fixed points and the
+/// restorer's factorizations. Built once, it inpaints any map on the mesh it was built for;
+/// the stitching builds its bands' while the local maps they join are still being solved.
+pub struct InpaintSetup {
+    options: InpaintOptions,
     known: Vec<bool>,
     known_face: Vec<bool>,
-    target: Vec<C64>,
+    filler: MuFiller,
     fixed: FixedPoints,
+    /// For [`Solver::Bhf`] only.
+    restorer: Option<Restorer>,
+    /// Of building the filler (`fill_mu`) and the restorer (`restore`).
+    seconds: PhaseSeconds,
 }
 
-impl Problem {
-    fn new(
+impl InpaintSetup {
+    /// The setup of inpainting `mesh` on the vertices flagged `unknown` (`V`) with `options`.
+    /// Errors: nothing or everything unknown, no known face, fixed vertices that are unknown,
+    /// unknown vertices or faces cut off from all known ones.
+    pub fn new(
         mesh: &TriMesh,
-        f0: &[C64],
         unknown: &[bool],
         options: &InpaintOptions,
     ) -> Result<Self, InpaintError> {
@@ -264,32 +243,92 @@ impl Problem {
             return Err(InpaintError::NoIterations);
         }
         let known: Vec<bool> = unknown.iter().map(|&u| !u).collect();
-        let known_face = check_input(mesh, f0, &known)?;
-        let mu0 = beltrami_coefficients(mesh, f0);
-        let target = fill_mu(mesh, &mu0, &known_face, options.mu_fill, &options.tv)?;
+        let known_face = check_mask(mesh, &known)?;
         let fixed = match options.fixed {
             Some(fixed) => check_fixed(fixed, &known)?,
             None => default_fixed(mesh, &known),
         };
+        let clock = Instant::now();
+        let filler = MuFiller::new(mesh, &known_face)?;
+        let fill_mu = clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
+        let restorer = match options.solver {
+            Solver::Bhf => Some(Restorer::new(mesh, &known)?),
+            Solver::Lbs => None,
+        };
         Ok(Self {
+            options: *options,
             known,
             known_face,
-            target,
+            filler,
             fixed,
+            restorer,
+            seconds: PhaseSeconds {
+                fill_mu,
+                restore: clock.elapsed().as_secs_f64(),
+                ..PhaseSeconds::default()
+            },
         })
     }
 
-    fn linear_beltrami(
-        self,
+    /// Inpaints `f0` (`V`; [`inpaint`]), from `start` if given ([`inpaint_from`]); also
+    /// returns the seconds of its parts, this setup's included.
+    pub fn inpaint(
+        &self,
         mesh: &TriMesh,
         f0: &[C64],
+        start: Option<&[C64]>,
+        progress: impl FnMut(&InpaintRecord),
+    ) -> Result<(Inpainting, PhaseSeconds), InpaintError> {
+        let clock = Instant::now();
+        let target = self.target(mesh, f0)?;
+        let mut seconds = PhaseSeconds {
+            fill_mu: self.seconds.fill_mu + clock.elapsed().as_secs_f64(),
+            ..self.seconds
+        };
+        let result = match &self.restorer {
+            Some(restorer) => flow_inpainting(
+                self,
+                restorer,
+                mesh,
+                f0,
+                start,
+                target,
+                progress,
+                &mut seconds,
+            )?,
+            None => {
+                let clock = Instant::now();
+                let result = self.linear_beltrami(mesh, f0, target)?.checked()?;
+                seconds.flow = clock.elapsed().as_secs_f64();
+                result
+            }
+        };
+        Ok((result, seconds))
+    }
+
+    /// The target μ of `f0` (`F`): `μ(f0)` on the known faces, filled elsewhere, after the
+    /// checks of `f0`'s known part.
+    fn target(&self, mesh: &TriMesh, f0: &[C64]) -> Result<Vec<C64>, InpaintError> {
+        check_known_map(mesh, f0, &self.known, &self.known_face)?;
+        let mu0 = beltrami_coefficients(mesh, f0);
+        Ok(self
+            .filler
+            .fill(&mu0, self.options.mu_fill, &self.options.tv))
+    }
+
+    fn linear_beltrami(
+        &self,
+        mesh: &TriMesh,
+        f0: &[C64],
+        target: Vec<C64>,
     ) -> Result<LinearBeltramiInpainting, InpaintError> {
-        let map = linear_beltrami_map(mesh, f0, &self.known, &self.target)?;
+        let map = linear_beltrami_map(mesh, f0, &self.known, &target)?;
         Ok(LinearBeltramiInpainting {
-            mu_residual_l2: mu_residual_l2(mesh, &map, &self.target),
+            mu_residual_l2: mu_residual_l2(mesh, &map, &target),
             flipped_faces: count_flipped(mesh, &map),
             map,
-            target_mu: self.target,
+            target_mu: target,
             fixed: self.fixed,
         })
     }
@@ -309,35 +348,37 @@ fn linear_beltrami_map(
 /// Algorithm 1: flow steps from a diffeomorphic start, each followed by a restore of the known
 /// values, until the residual stalls. Adds the seconds of the flow and of the restores to
 /// `seconds`.
+#[allow(clippy::too_many_arguments)]
 fn flow_inpainting(
+    setup: &InpaintSetup,
+    restorer: &Restorer,
     mesh: &TriMesh,
     f0: &[C64],
     start: Option<&[C64]>,
-    problem: Problem,
-    options: &InpaintOptions,
+    target: Vec<C64>,
     mut progress: impl FnMut(&InpaintRecord),
     seconds: &mut PhaseSeconds,
 ) -> Result<Inpainting, InpaintError> {
-    let Problem {
+    let InpaintSetup {
+        options,
         known,
         known_face,
-        target,
         fixed,
-    } = problem;
+        ..
+    } = setup;
+    let (options, fixed) = (*options, *fixed);
     let mut lap = Instant::now();
     let spent = |lap: &mut Instant| {
         let s = lap.elapsed().as_secs_f64();
         *lap = Instant::now();
         s
     };
-    let restorer = Restorer::new(mesh, &known)?;
-    seconds.restore += spent(&mut lap);
     let (mut f, initialization) = initial_map(
         mesh,
         f0,
-        &known,
+        known,
         &target,
-        &restorer,
+        restorer,
         start,
         options.step.max_abs_mu,
     )?;
@@ -349,9 +390,9 @@ fn flow_inpainting(
             mesh,
             &mut f,
             &target,
-            &known_face,
+            known_face,
             fixed,
-            &restorer,
+            restorer,
             options.step,
         );
         let drift = restorer.known_deviation(&f, f0);
@@ -435,21 +476,14 @@ fn projected_step(
     step
 }
 
-/// Checks the unknown mask and the known part of `f0`; returns the known-face flags.
-fn check_input(mesh: &TriMesh, f0: &[C64], known: &[bool]) -> Result<Vec<bool>, InpaintError> {
-    assert_eq!(f0.len(), mesh.num_vertices(), "one map value per vertex");
+/// Checks the unknown mask; returns the known-face flags.
+fn check_mask(mesh: &TriMesh, known: &[bool]) -> Result<Vec<bool>, InpaintError> {
     assert_eq!(known.len(), mesh.num_vertices(), "one flag per vertex");
     if known.iter().all(|&k| k) {
         return Err(InpaintError::NothingUnknown);
     }
     if !known.iter().any(|&k| k) {
         return Err(InpaintError::EverythingUnknown);
-    }
-    let bad = (0..f0.len())
-        .filter(|&v| known[v] && !(f0[v].re.is_finite() && f0[v].im.is_finite()))
-        .count();
-    if bad > 0 {
-        return Err(InpaintError::NonFiniteMap(bad));
     }
     let known_face: Vec<bool> = mesh
         .faces()
@@ -458,6 +492,23 @@ fn check_input(mesh: &TriMesh, f0: &[C64], known: &[bool]) -> Result<Vec<bool>, 
         .collect();
     if !known_face.iter().any(|&k| k) {
         return Err(InpaintError::NoKnownFace);
+    }
+    Ok(known_face)
+}
+
+/// Checks the known part of `f0`: finite, no known face folded.
+fn check_known_map(
+    mesh: &TriMesh,
+    f0: &[C64],
+    known: &[bool],
+    known_face: &[bool],
+) -> Result<(), InpaintError> {
+    assert_eq!(f0.len(), mesh.num_vertices(), "one map value per vertex");
+    let bad = (0..f0.len())
+        .filter(|&v| known[v] && !(f0[v].re.is_finite() && f0[v].im.is_finite()))
+        .count();
+    if bad > 0 {
+        return Err(InpaintError::NonFiniteMap(bad));
     }
     let jacobians: Vec<f64> = differentials(mesh, f0)
         .iter()
@@ -472,7 +523,7 @@ fn check_input(mesh: &TriMesh, f0: &[C64], known: &[bool]) -> Result<Vec<bool>, 
             first,
         });
     }
-    Ok(known_face)
+    Ok(())
 }
 
 fn check_fixed(fixed: FixedPoints, known: &[bool]) -> Result<FixedPoints, InpaintError> {

@@ -22,7 +22,8 @@ pub use baselines::{
 pub use error::InpaintError;
 pub use inpaint::{
     inpaint, inpaint_from, inpaint_from_timed, linear_beltrami_inpainting, Initialization,
-    InpaintOptions, InpaintRecord, Inpainting, LinearBeltramiInpainting, PhaseSeconds,
+    InpaintOptions, InpaintRecord, InpaintSetup, Inpainting, LinearBeltramiInpainting,
+    PhaseSeconds,
 };
-pub use mu_fill::{fill_mu, MuFill, TvOptions};
+pub use mu_fill::{fill_mu, MuFill, MuFiller, TvOptions};
 pub use restore::Restorer;

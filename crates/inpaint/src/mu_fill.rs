@@ -86,23 +86,48 @@ pub fn fill_mu(
     fill: MuFill,
     tv: &TvOptions,
 ) -> Result<Vec<C64>, InpaintError> {
-    let edges = dual_edges(mesh);
-    let harmonic = DirichletSolver::new(&edges, known_face)?;
-    let start = harmonic.solve(mu);
-    if fill == MuFill::Harmonic {
-        return Ok(start);
+    Ok(MuFiller::new(mesh, known_face)?.fill(mu, fill, tv))
+}
+
+/// [`fill_mu`] as a solver object: the face graph's weighted Laplacian factorized once for
+/// the known faces given, then any μ filled with it.
+pub struct MuFiller {
+    edges: Vec<(usize, usize, f64)>,
+    harmonic: DirichletSolver,
+    known_face: Vec<bool>,
+}
+
+impl MuFiller {
+    /// `known_face`: `F` flags. Errors if some unknown faces touch no known face.
+    pub fn new(mesh: &TriMesh, known_face: &[bool]) -> Result<Self, InpaintError> {
+        let edges = dual_edges(mesh);
+        let harmonic = DirichletSolver::new(&edges, known_face)?;
+        Ok(Self {
+            edges,
+            harmonic,
+            known_face: known_face.to_vec(),
+        })
     }
-    let mut filled = split_bregman(&harmonic, &edges, known_face, mu, start, tv);
-    let radius = (0..mu.len())
-        .filter(|&t| known_face[t])
-        .map(|t| mu[t].norm())
-        .fold(0.0, f64::max);
-    for (t, m) in filled.iter_mut().enumerate() {
-        if !known_face[t] && m.norm() > radius {
-            *m *= radius / m.norm();
+
+    /// [`fill_mu`] of `mu` (`F`).
+    pub fn fill(&self, mu: &[C64], fill: MuFill, tv: &TvOptions) -> Vec<C64> {
+        let known_face = &self.known_face;
+        let start = self.harmonic.solve(mu);
+        if fill == MuFill::Harmonic {
+            return start;
         }
+        let mut filled = split_bregman(&self.harmonic, &self.edges, known_face, mu, start, tv);
+        let radius = (0..mu.len())
+            .filter(|&t| known_face[t])
+            .map(|t| mu[t].norm())
+            .fold(0.0, f64::max);
+        for (t, m) in filled.iter_mut().enumerate() {
+            if !known_face[t] && m.norm() > radius {
+                *m *= radius / m.norm();
+            }
+        }
+        filled
     }
-    Ok(filled)
 }
 
 /// Split Bregman for `min Σ w_e |(Dμ)_e|` with `d_e = (Dμ)_e = μ_a − μ_b` split off: the

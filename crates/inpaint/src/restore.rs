@@ -4,8 +4,10 @@
 use crate::InpaintError;
 use bhf_flow::fold_threshold;
 use bhf_mesh::{
-    beltrami_coefficients, cotan_weights, DirichletSolver, LinearBeltramiSolver, TriMesh, C64,
+    beltrami_coefficients, beltrami_pattern, cotan_weights, DirichletPattern, DirichletSolver,
+    LinearBeltramiSolver, TriMesh, C64,
 };
+use std::sync::Arc;
 
 /// Extends values given on the known vertices into the unknown ones, either harmonically (the
 /// factorization is computed once) or by the linear Beltrami solver of a map's own μ, which
@@ -14,8 +16,8 @@ use bhf_mesh::{
 pub struct Restorer {
     solver: DirichletSolver,
     /// The linear Beltrami system's pattern and symbolic factorization, built once: each
-    /// extension only refactors it numerically with a map's μ.
-    beltrami: Option<LinearBeltramiSolver>,
+    /// extension only factors it numerically with a map's μ.
+    beltrami: Option<Arc<DirichletPattern>>,
     known: Vec<bool>,
 }
 
@@ -30,10 +32,9 @@ impl Restorer {
             .zip(cotan_weights(mesh))
             .map(|(&[a, b], w)| (a, b, w.max(0.0)))
             .collect();
-        let conformal = vec![C64::new(0.0, 0.0); mesh.num_faces()];
         Ok(Self {
             solver: DirichletSolver::new(&edges, known)?,
-            beltrami: LinearBeltramiSolver::new(mesh, &conformal, known).ok(),
+            beltrami: beltrami_pattern(mesh, known).ok(),
             known: known.to_vec(),
         })
     }
@@ -48,7 +49,11 @@ impl Restorer {
     /// definite.
     pub fn extend_along(&self, mesh: &TriMesh, f: &[C64], values: &[C64]) -> Vec<C64> {
         let mu = beltrami_coefficients(mesh, f);
-        match self.beltrami.as_ref().map(|b| b.with_mu(mesh, &mu)) {
+        match self
+            .beltrami
+            .as_ref()
+            .map(|pattern| LinearBeltramiSolver::with_pattern(pattern, mesh, &mu))
+        {
             Some(Ok(solver)) => solver.solve(values),
             _ => self.extend(values),
         }

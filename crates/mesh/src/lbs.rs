@@ -77,6 +77,15 @@ fn stiffness_of(mesh: &TriMesh, mu: &[C64], faces: impl Iterator<Item = usize>) 
     weights
 }
 
+/// The pattern of the linear Beltrami system of `mesh` with the vertices flagged `fixed` (`V`)
+/// given, the same for every μ: held instead of a solver, it costs no numeric factor.
+pub fn beltrami_pattern(
+    mesh: &TriMesh,
+    fixed: &[bool],
+) -> Result<Arc<DirichletPattern>, DirichletError> {
+    DirichletPattern::new(mesh.topology().edges(), fixed).map(Arc::new)
+}
+
 /// Solves `∇·(A_μ ∇u) = ∇·(A_μ ∇v) = 0` for `f = u + iv` on the free vertices, with the values
 /// of the fixed vertices given; the factorization is reused across right-hand sides.
 pub struct LinearBeltramiSolver {
@@ -89,10 +98,25 @@ impl LinearBeltramiSolver {
         // The pattern needs only the graph: it is analysed while the weights are computed.
         let (weights, pattern) = rayon::join(
             || beltrami_stiffness(mesh, mu),
-            || DirichletPattern::new(mesh.topology().edges(), fixed),
+            || beltrami_pattern(mesh, fixed),
         );
         Ok(Self {
-            solver: DirichletSolver::with_pattern(Arc::new(pattern?), &weights)?,
+            solver: DirichletSolver::with_pattern(pattern?, &weights)?,
+        })
+    }
+
+    /// The solver of `mesh` with coefficient `mu` (`F`) on `pattern`, the
+    /// [`beltrami_pattern`] of the same mesh: only the numeric factorization is done.
+    pub fn with_pattern(
+        pattern: &Arc<DirichletPattern>,
+        mesh: &TriMesh,
+        mu: &[C64],
+    ) -> Result<Self, DirichletError> {
+        Ok(Self {
+            solver: DirichletSolver::with_pattern(
+                Arc::clone(pattern),
+                &beltrami_stiffness(mesh, mu),
+            )?,
         })
     }
 

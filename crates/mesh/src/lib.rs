@@ -37,7 +37,7 @@ pub use dirichlet::{DirichletError, DirichletPattern, DirichletSolver};
 pub use error::MeshError;
 pub use grid::grid;
 pub use laplacian::{cotan_weights, dual_edges};
-pub use lbs::{beltrami_weights, beltrami_weights_around, LinearBeltramiSolver};
+pub use lbs::{beltrami_pattern, beltrami_weights, beltrami_weights_around, LinearBeltramiSolver};
 pub use mesh::TriMesh;
 pub use plmap::{
     beltrami_coefficients, count_flipped, differential, differentials, distortion_threshold,

@@ -11,7 +11,7 @@
 //! Outside the regions the map is the flattening: exactly as conformal to the anatomy.
 
 use crate::{LocalSolution, Plan};
-use bhf_inpaint::{inpaint_from_timed, InpaintError, InpaintOptions, Inpainting, PhaseSeconds};
+use bhf_inpaint::{InpaintError, InpaintOptions, InpaintSetup, Inpainting, PhaseSeconds};
 use bhf_mesh::{reindexed, MeshError, TriMesh, C64};
 use rayon::prelude::*;
 use thiserror::Error;
@@ -58,20 +58,26 @@ pub fn assemble(
     solutions: &[LocalSolution],
     options: &InpaintOptions,
 ) -> Result<Assembly, StitchError> {
-    let mut placed = uv.to_vec();
-    let mut subproblem = vec![None; uv.len()];
-    for (s, sub) in plan.subproblems.iter().enumerate() {
-        let solution = solutions
-            .get(s)
-            .filter(|sol| sol.id == sub.id)
-            .ok_or(StitchError::MissingSolution(sub.id))?;
-        for &(v, [x, y]) in &solution.values {
-            placed[v] = C64::new(x, y);
-            subproblem[v] = Some(sub.id);
-        }
-    }
-    let bands: Vec<Option<(Band, Inpainting, PhaseSeconds)>> = plan
-        .subproblems
+    solution_of_each(plan, solutions)?;
+    let bands = set_up_bands(mesh, plan, options)?;
+    assemble_with(uv, plan, solutions, &bands)
+}
+
+/// A subproblem's band ready to be inpainted: its submesh and the inpainting's setup.
+pub struct BandSetup {
+    band: Band,
+    setup: InpaintSetup,
+}
+
+/// Each subproblem's band of `plan` on `mesh` set up for its inpainting with `options`
+/// (`None` where it has no band), in plan order, the bands in parallel. It needs no local
+/// solution, so it can be made while they are solved.
+pub fn set_up_bands(
+    mesh: &TriMesh,
+    plan: &Plan,
+    options: &InpaintOptions,
+) -> Result<Vec<Option<BandSetup>>, StitchError> {
+    plan.subproblems
         .par_iter()
         .map(|sub| {
             if sub.band_vertices.is_empty() {
@@ -79,29 +85,70 @@ pub fn assemble(
             }
             let band =
                 Band::new(mesh, &sub.band_vertices).map_err(|e| StitchError::Band(sub.id, e))?;
+            let setup = InpaintSetup::new(&band.mesh, &band.unknown, options)
+                .map_err(|e| StitchError::Inpaint(sub.id, e))?;
+            Ok(Some(BandSetup { band, setup }))
+        })
+        .collect()
+}
+
+/// [`assemble`] with the bands set up by [`set_up_bands`] for the same mesh and plan.
+pub fn assemble_with(
+    uv: &[C64],
+    plan: &Plan,
+    solutions: &[LocalSolution],
+    bands: &[Option<BandSetup>],
+) -> Result<Assembly, StitchError> {
+    assert_eq!(
+        bands.len(),
+        plan.subproblems.len(),
+        "one band per subproblem"
+    );
+    let mut placed = uv.to_vec();
+    let mut subproblem = vec![None; uv.len()];
+    for (sub, solution) in plan
+        .subproblems
+        .iter()
+        .zip(solution_of_each(plan, solutions)?)
+    {
+        for &(v, [x, y]) in &solution.values {
+            placed[v] = C64::new(x, y);
+            subproblem[v] = Some(sub.id);
+        }
+    }
+    let inpainted: Vec<Option<(Inpainting, PhaseSeconds)>> = plan
+        .subproblems
+        .par_iter()
+        .zip(bands)
+        .map(|(sub, band)| {
+            let Some(BandSetup { band, setup }) = band else {
+                return Ok(None);
+            };
             let f0: Vec<C64> = band.vertices.iter().map(|&v| placed[v]).collect();
-            let (result, seconds) =
-                inpaint_from_timed(&band.mesh, &f0, &band.unknown, &f0, options, |_| {})
-                    .map_err(|e| StitchError::Inpaint(sub.id, e))?;
-            Ok(Some((band, result, seconds)))
+            let result = setup
+                .inpaint(&band.mesh, &f0, Some(&f0), |_| {})
+                .map_err(|e| StitchError::Inpaint(sub.id, e))?;
+            Ok(Some(result))
         })
         .collect::<Result<_, StitchError>>()?;
     let mut map = placed;
-    let bands = bands
+    let bands = inpainted
         .into_iter()
-        .map(|band| {
-            band.map(|(band, inpainting, seconds)| {
-                for (i, &v) in band.vertices.iter().enumerate() {
-                    if band.unknown[i] {
-                        map[v] = inpainting.map[i];
-                    }
+        .zip(bands)
+        .map(|(result, band)| {
+            let (Some((inpainting, seconds)), Some(BandSetup { band, .. })) = (result, band) else {
+                return None;
+            };
+            for (i, &v) in band.vertices.iter().enumerate() {
+                if band.unknown[i] {
+                    map[v] = inpainting.map[i];
                 }
-                BandInpainting {
-                    vertices: band.mesh.num_vertices(),
-                    faces: band.mesh.num_faces(),
-                    inpainting,
-                    seconds,
-                }
+            }
+            Some(BandInpainting {
+                vertices: band.mesh.num_vertices(),
+                faces: band.mesh.num_faces(),
+                inpainting,
+                seconds,
             })
         })
         .collect();
@@ -110,6 +157,23 @@ pub fn assemble(
         subproblem,
         bands,
     })
+}
+
+/// The solution of each subproblem of `plan`, in plan order.
+fn solution_of_each<'a>(
+    plan: &Plan,
+    solutions: &'a [LocalSolution],
+) -> Result<Vec<&'a LocalSolution>, StitchError> {
+    plan.subproblems
+        .iter()
+        .enumerate()
+        .map(|(s, sub)| {
+            solutions
+                .get(s)
+                .filter(|sol| sol.id == sub.id)
+                .ok_or(StitchError::MissingSolution(sub.id))
+        })
+        .collect()
 }
 
 /// A band and the faces around it, as a mesh of its own, with the band unknown.

@@ -15,6 +15,10 @@ pub mod codec;
 mod plan;
 mod unit;
 
-pub use assemble::{assemble, Assembly, BandInpainting, StitchError};
+pub use assemble::{
+    assemble, assemble_with, set_up_bands, Assembly, BandInpainting, BandSetup, StitchError,
+};
 pub use plan::{plan, Plan, PlanError, Subproblem, CORE_FRACTION};
-pub use unit::{solve_unit, solve_units, LocalSolution, Unit, UnitCurve, UnitError};
+pub use unit::{
+    solve_unit, solve_units, solve_units_beside, LocalSolution, Unit, UnitCurve, UnitError,
+};

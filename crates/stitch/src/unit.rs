@@ -209,20 +209,37 @@ fn matching_error(unit: &Unit, cause: LandmarkError) -> UnitError {
 /// unit in that order.
 pub fn solve_units(
     units: &[Unit],
-    mut on_done: impl FnMut(&LocalSolution),
+    on_done: impl FnMut(&LocalSolution),
 ) -> Result<Vec<LocalSolution>, UnitError> {
+    solve_units_beside(units, on_done, || ()).0
+}
+
+/// [`solve_units`], with `beside` run on the same thread pool meanwhile: work that needs no
+/// solution takes the threads that the units, unequal in size, leave idle. Returns its result
+/// too.
+pub fn solve_units_beside<R: Send>(
+    units: &[Unit],
+    mut on_done: impl FnMut(&LocalSolution),
+    beside: impl FnOnce() -> R + Send,
+) -> (Result<Vec<LocalSolution>, UnitError>, R) {
     let (sender, receiver) = crossbeam::channel::unbounded();
     let mut results: Vec<Option<Result<LocalSolution, UnitError>>> = vec![None; units.len()];
     // The solving runs on the rayon pool from a plain thread, so that the receiving loop here
     // never holds a pool worker (with one worker, that would deadlock).
-    std::thread::scope(|scope| {
-        scope.spawn(|| {
-            units
-                .par_iter()
-                .enumerate()
-                .for_each_with(sender, |s, (k, unit)| {
-                    let _ = s.send((k, solve_unit(unit)));
-                });
+    let other = std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            rayon::join(
+                || {
+                    units
+                        .par_iter()
+                        .enumerate()
+                        .for_each_with(sender, |s, (k, unit)| {
+                            let _ = s.send((k, solve_unit(unit)));
+                        })
+                },
+                beside,
+            )
+            .1
         });
         for (k, result) in receiver.iter() {
             if let Ok(solution) = &result {
@@ -230,9 +247,13 @@ pub fn solve_units(
             }
             results[k] = Some(result);
         }
+        worker
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
     });
-    results
+    let solutions = results
         .into_iter()
         .map(|r| r.expect("every unit reported"))
-        .collect()
+        .collect();
+    (solutions, other)
 }
