@@ -628,6 +628,42 @@ fn the_main_job_matches_every_landmark_without_folding_in_both_modes() {
     );
 }
 
+#[test]
+fn the_main_jobs_files_do_not_depend_on_the_thread_count() {
+    // One output folder for both runs: the QA page's title names it.
+    let dir = tempfile::tempdir().unwrap();
+    let config = cortex_config(dir.path(), &[]);
+    let run = |threads: &str| {
+        let out = bhf(&["--threads", threads, "run", path_str(&config)]);
+        assert!(
+            out.status.success(),
+            "{threads} threads: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut summary = json(&out.stdout);
+        summary.as_object_mut().unwrap().remove("stages");
+        for sub in summary["subproblems"].as_array_mut().unwrap() {
+            sub.as_object_mut().unwrap().remove("seconds");
+        }
+        let files: Vec<(&str, Vec<u8>)> = bhf_cortex::OUTPUTS
+            .iter()
+            .filter(|&&name| name != "summary.json")
+            .map(|&name| {
+                (
+                    name,
+                    std::fs::read(dir.path().join("out").join(name)).unwrap(),
+                )
+            })
+            .collect();
+        (summary, files)
+    };
+    let (one, three) = (run("1"), run("3"));
+    assert_eq!(one.0, three.0, "the summaries beyond their timings");
+    for ((name, a), (_, b)) in one.1.iter().zip(&three.1) {
+        assert!(a == b, "{name} differs between 1 and 3 threads");
+    }
+}
+
 /// The QA page is a large RGB image with each curve's colour in its four curve panels (flat
 /// map, before/after, the two views of the brain: at least two show each curve).
 fn qa_page_shows_every_curve(path: &Path, curves: usize) {

@@ -1,7 +1,9 @@
 //! Algorithm 1 on analytic diffeomorphisms with holes of different shapes.
 
 use bhf_flow::Solver;
-use bhf_inpaint::{inpaint, linear_beltrami_inpainting, InpaintError, InpaintOptions, Inpainting};
+use bhf_inpaint::{
+    inpaint, linear_beltrami_inpainting, InpaintError, InpaintOptions, InpaintSetup, Inpainting,
+};
 use bhf_mesh::{beltrami_coefficients, count_flipped, grid, AnalyticMap, TriMesh, C64};
 
 /// Vertices inside `hole(z)` are unknown.
@@ -232,4 +234,33 @@ fn max_distance(a: &[C64], b: &[C64]) -> f64 {
         .zip(b)
         .map(|(x, y)| (x - y).norm())
         .fold(0.0, f64::max)
+}
+
+#[test]
+fn one_setup_inpaints_several_maps_as_fresh_runs_do() {
+    // The setup depends on the mesh and the mask only: built once, it serves two different
+    // maps with the same bits as an inpainting built for each.
+    let mesh = grid(24);
+    let unknown = mask(&mesh, |z| z.norm() < 0.4);
+    let options = InpaintOptions::default();
+    let setup = InpaintSetup::new(&mesh, &unknown, &options).unwrap();
+    for map in [AnalyticMap::Distorted, AnalyticMap::Quadratic] {
+        let truth = map.apply(&mesh.source_points());
+        let (reused, _) = setup.inpaint(&mesh, &truth, None, |_| {}).unwrap();
+        let fresh = inpaint(&mesh, &truth, &unknown, &options, |_| {}).unwrap();
+        assert_eq!(reused.map, fresh.map, "{map:?}");
+        assert_eq!(reused.target_mu, fresh.target_mu, "{map:?}");
+        let residuals =
+            |r: &Inpainting| -> Vec<f64> { r.history.iter().map(|h| h.mu_residual_l2).collect() };
+        assert_eq!(residuals(&reused), residuals(&fresh), "{map:?}");
+        assert!(!reused.history.is_empty());
+    }
+    // A map's own faults are found when it is inpainted, not when the setup is made.
+    let mut bad = AnalyticMap::Quadratic.apply(&mesh.source_points());
+    let known = unknown.iter().position(|&u| !u).unwrap();
+    bad[known] = C64::new(f64::NAN, 0.0);
+    assert!(matches!(
+        setup.inpaint(&mesh, &bad, None, |_| {}),
+        Err(InpaintError::NonFiniteMap(1))
+    ));
 }

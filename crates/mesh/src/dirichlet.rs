@@ -360,6 +360,29 @@ mod tests {
     }
 
     #[test]
+    fn a_shared_pattern_factors_as_a_fresh_solver_does() {
+        let edges = [(0, 1, 2.0), (1, 2, 1.0), (2, 3, 3.0), (1, 3, 0.5)];
+        let fixed = [true, false, false, true];
+        let pairs: Vec<[usize; 2]> = edges.iter().map(|&(a, b, _)| [a, b]).collect();
+        let pattern = Arc::new(DirichletPattern::new(&pairs, &fixed).unwrap());
+        assert_eq!(pattern.num_edges(), 4);
+        let weights: Vec<f64> = edges.iter().map(|e| e.2).collect();
+        let values = [
+            C64::new(1.0, 0.0),
+            C64::default(),
+            C64::default(),
+            C64::new(0.0, 2.0),
+        ];
+        let shared = DirichletSolver::with_pattern(Arc::clone(&pattern), &weights).unwrap();
+        let fresh = DirichletSolver::new(&edges, &fixed).unwrap();
+        assert_eq!(shared.solve(&values), fresh.solve(&values));
+        assert!(matches!(
+            DirichletSolver::with_pattern(pattern, &[1.0, f64::INFINITY, 1.0, 1.0]),
+            Err(DirichletError::BadWeight(1, _))
+        ));
+    }
+
+    #[test]
     fn path_graph_interpolates_linearly() {
         // 0 — 1 — 2 — 3 with the ends fixed at 0 and 3i: the middle gets i and 2i.
         let edges = [(0, 1, 1.0), (1, 2, 1.0), (2, 3, 1.0)];

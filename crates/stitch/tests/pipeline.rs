@@ -3,7 +3,10 @@
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{target_positions, trace_curve};
 use bhf_mesh::{count_flipped, grid, C64};
-use bhf_stitch::{assemble, codec, plan, solve_units, Subproblem, Unit};
+use bhf_stitch::{
+    assemble, assemble_with, codec, plan, set_up_bands, solve_units, solve_units_beside,
+    LocalSolution, Subproblem, Unit,
+};
 
 #[test]
 fn two_subproblems_stitch_into_one_fold_free_map_with_exact_landmarks() {
@@ -58,9 +61,23 @@ fn two_subproblems_stitch_into_one_fold_free_map_with_exact_landmarks() {
         );
     }
     let mut streamed = 0;
-    let solutions = solve_units(&units, |_| streamed += 1).unwrap();
+    let options = InpaintOptions::default();
+    // The bands need no solution: set up beside the solves, they assemble the same map.
+    let (solutions, bands) = solve_units_beside(
+        &units,
+        |_| streamed += 1,
+        || set_up_bands(&mesh, &p, &options),
+    );
+    let (solutions, bands) = (solutions.unwrap(), bands.unwrap());
     assert_eq!(streamed, 2);
-    let assembly = assemble(&mesh, &uv, &p, &solutions, &InpaintOptions::default()).unwrap();
+    let values = |s: &[LocalSolution]| s.iter().map(|x| x.values.clone()).collect::<Vec<_>>();
+    assert_eq!(
+        values(&solutions),
+        values(&solve_units(&units, |_| {}).unwrap())
+    );
+    let assembly = assemble(&mesh, &uv, &p, &solutions, &options).unwrap();
+    let beside = assemble_with(&uv, &p, &solutions, &bands).unwrap();
+    assert_eq!(beside.map, assembly.map);
     assert_eq!(count_flipped(&mesh, &assembly.map), 0);
     for unit in &units {
         for (v, target) in unit.landmarks() {
