@@ -59,9 +59,10 @@ pub struct Groundwork {
     flattening: Vec<(SurfaceKind, MapQuality)>,
 }
 
-/// The [`Groundwork`] of `prepared`.
-pub fn groundwork(prepared: &Prepared) -> Result<Groundwork> {
-    let mesh = prepared.mesh()?;
+/// The [`Groundwork`] of `prepared` on `mesh`, its patch on the flattened surface: the one
+/// [`prepare`](crate::prepare) made, or [`Prepared::mesh`].
+pub fn groundwork_on(prepared: &Prepared, mesh: TriMesh) -> Result<Groundwork> {
+    debug_assert_eq!(Some(mesh.positions()), prepared.surface(prepared.flattened));
     let (bands, flattening) = rayon::join(
         || set_up_bands(&mesh, &prepared.plan, &prepared.options),
         || against_surfaces(prepared, &mesh, &prepared.uv()),

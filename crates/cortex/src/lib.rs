@@ -34,7 +34,7 @@ mod targets;
 mod work;
 
 pub use assemble::{
-    assemble_map, groundwork, measure, BandReport, Distortion, Groundwork, Outcome, MAX_ABS_MU,
+    assemble_map, groundwork_on, measure, BandReport, Distortion, Groundwork, Outcome, MAX_ABS_MU,
 };
 pub use files::{files, Files};
 pub use inputs::{read_inputs, CurveInput, InputCurve, Inputs};

@@ -106,8 +106,9 @@ impl Prepared {
     }
 }
 
-/// Cuts, flattens, traces, checks, targets and plans; returns the plain data and the units.
-pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)> {
+/// Cuts, flattens, traces, checks, targets and plans; returns the plain data, the units and
+/// the patch on the flattened surface (what [`Prepared::mesh`] rebuilds from the data).
+pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>, TriMesh)> {
     let mut clock = StageClock::new();
     let flattened = job.flattened();
     let display = job.display.unwrap_or(flattened);
@@ -280,7 +281,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>)
         options: job.bands.inpaint_options(),
         stages: clock.stages,
     };
-    Ok((prepared, units))
+    Ok((prepared, units, patch.mesh))
 }
 
 /// Each vertex of `positions` not in `kept`, with the index in `kept` of the kept vertex

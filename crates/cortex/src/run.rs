@@ -1,7 +1,7 @@
 //! The main job in one process: read, prepare, solve every unit in parallel (results streamed
 //! as they finish), assemble, write; and the part after the solves that `bhf assemble` shares.
 
-use crate::assemble::{assemble_map, groundwork, measure, Groundwork, Outcome};
+use crate::assemble::{assemble_map, groundwork_on, measure, Groundwork, Outcome};
 use crate::inputs::read_inputs;
 use crate::job::CortexJob;
 use crate::outputs::write_outputs;
@@ -34,7 +34,7 @@ pub fn run_keeping(
     let mut read = StageClock::new();
     let inputs = read_inputs(job, config)?;
     read.lap("read");
-    let (mut prepared, units) = prepare(job, &inputs)?;
+    let (mut prepared, units, patch) = prepare(job, &inputs)?;
     prepared.stages.splice(0..0, read.stages);
     let clock = Instant::now();
     // The units differ in size: what the assembly needs of the plan alone takes the threads
@@ -42,7 +42,7 @@ pub fn run_keeping(
     let (solutions, groundwork) = solve_units_beside(
         &units,
         |s| on_unit(s.id, s.seconds),
-        || groundwork(&prepared),
+        || groundwork_on(&prepared, patch),
     );
     let (solutions, groundwork) = (solutions?, groundwork?);
     let solve = clock.elapsed().as_secs_f64();
@@ -72,7 +72,7 @@ pub fn finish(
 ) -> Result<Summary> {
     // Here the groundwork is part of the assembly: its stage's clock starts before it.
     let clock = StageClock::new();
-    let groundwork = groundwork(prepared)?;
+    let groundwork = groundwork_on(prepared, prepared.mesh()?)?;
     finish_keeping(
         prepared,
         &groundwork,

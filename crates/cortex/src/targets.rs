@@ -22,7 +22,7 @@ pub struct Targets {
 /// polyline in its disk (the chord of its end points, unless the config gives one).
 pub fn compute_targets(job: &CortexJob, config: &[u8]) -> Result<Targets> {
     let inputs = read_inputs(job, config)?;
-    let (prepared, _) = prepare(job, &inputs)?;
+    let (prepared, _, _) = prepare(job, &inputs)?;
     Ok(Targets {
         template_plan_id: hex(&prepared.digest),
         curves: prepared

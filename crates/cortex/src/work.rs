@@ -61,7 +61,7 @@ pub fn plan_to_dir(
     let mut read = StageClock::new();
     let inputs = read_inputs(job, config)?;
     read.lap("read");
-    let (mut prepared, units) = prepare(job, &inputs)?;
+    let (mut prepared, units, _) = prepare(job, &inputs)?;
     prepared.stages.splice(0..0, read.stages);
     let id = prepared.digest;
     let plan = write_work(outputs, dir, "plan.bin", Kind::Plan, &id, &prepared)?;

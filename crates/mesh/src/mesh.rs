@@ -22,45 +22,17 @@ pub struct TriMesh {
     planar: bool,
 }
 
-/// Faces whose area is below this fraction of their longest edge squared are degenerate.
-const DEGENERATE_AREA_RATIO: f64 = 1e-14;
+/// Each face's source triangle and area.
+struct Frames {
+    source: Vec<[C64; 3]>,
+    areas: Vec<f64>,
+    planar: bool,
+}
 
-impl TriMesh {
-    /// Checks and builds a mesh from `positions` (`V × 3`) and `faces` (`F × 3` vertex ids).
-    ///
-    /// Errors: no faces, non-finite coordinates, ids out of range, repeated ids, zero-area
-    /// faces, vertices in no face, non-manifold edges or vertices, inconsistent orientation,
-    /// and, for planar meshes, clockwise faces.
-    pub fn new(positions: Vec<[f64; 3]>, faces: Vec<[usize; 3]>) -> Result<Self, MeshError> {
-        check_ids_and_coordinates(&positions, &faces)?;
-        let topology = Topology::new(positions.len(), &faces)?;
-        Self::with_topology(positions, Arc::new(faces), Arc::new(topology))
-    }
-
-    /// The same triangles and topology with other vertex positions (`V × 3`), checked as
-    /// [`TriMesh::new`] checks them; the topology is not rebuilt, which on a large mesh is
-    /// most of the cost of a new mesh.
-    pub fn with_positions(&self, positions: Vec<[f64; 3]>) -> Result<Self, MeshError> {
-        assert_eq!(
-            positions.len(),
-            self.num_vertices(),
-            "one position per vertex"
-        );
-        check_ids_and_coordinates(&positions, &self.faces)?;
-        Self::with_topology(
-            positions,
-            Arc::clone(&self.faces),
-            Arc::clone(&self.topology),
-        )
-    }
-
-    /// The mesh of checked ids and coordinates with its topology: each face's source
-    /// triangle and area, refusing degenerate and (planar) clockwise faces.
-    fn with_topology(
-        positions: Vec<[f64; 3]>,
-        faces: Arc<Vec<[usize; 3]>>,
-        topology: Arc<Topology>,
-    ) -> Result<Self, MeshError> {
+impl Frames {
+    /// The frames of checked ids and coordinates, refusing degenerate and (planar) clockwise
+    /// faces.
+    fn new(positions: &[[f64; 3]], faces: &[[usize; 3]]) -> Result<Self, MeshError> {
         let planar = positions.iter().all(|p| p[2] == 0.0);
         let mut source = Vec::with_capacity(faces.len());
         let mut areas = Vec::with_capacity(faces.len());
@@ -83,13 +55,72 @@ impl TriMesh {
             areas.push(0.5 * double_area);
         }
         Ok(Self {
-            positions,
-            faces,
-            topology,
             source,
             areas,
             planar,
         })
+    }
+}
+
+/// Faces whose area is below this fraction of their longest edge squared are degenerate.
+const DEGENERATE_AREA_RATIO: f64 = 1e-14;
+
+impl TriMesh {
+    /// Checks and builds a mesh from `positions` (`V × 3`) and `faces` (`F × 3` vertex ids).
+    ///
+    /// Errors: no faces, non-finite coordinates, ids out of range, repeated ids, zero-area
+    /// faces, vertices in no face, non-manifold edges or vertices, inconsistent orientation,
+    /// and, for planar meshes, clockwise faces.
+    pub fn new(positions: Vec<[f64; 3]>, faces: Vec<[usize; 3]>) -> Result<Self, MeshError> {
+        check_ids_and_coordinates(&positions, &faces)?;
+        // The topology and the faces' frames are independent; a topology error is the one
+        // reported when both fail.
+        let (topology, frames) = rayon::join(
+            || Topology::new(positions.len(), &faces),
+            || Frames::new(&positions, &faces),
+        );
+        let topology = topology?;
+        Ok(Self::with_frames(
+            positions,
+            Arc::new(faces),
+            Arc::new(topology),
+            frames?,
+        ))
+    }
+
+    /// The same triangles and topology with other vertex positions (`V × 3`), checked as
+    /// [`TriMesh::new`] checks them; the topology is not rebuilt, which on a large mesh is
+    /// most of the cost of a new mesh.
+    pub fn with_positions(&self, positions: Vec<[f64; 3]>) -> Result<Self, MeshError> {
+        assert_eq!(
+            positions.len(),
+            self.num_vertices(),
+            "one position per vertex"
+        );
+        check_ids_and_coordinates(&positions, &self.faces)?;
+        let frames = Frames::new(&positions, &self.faces)?;
+        Ok(Self::with_frames(
+            positions,
+            Arc::clone(&self.faces),
+            Arc::clone(&self.topology),
+            frames,
+        ))
+    }
+
+    fn with_frames(
+        positions: Vec<[f64; 3]>,
+        faces: Arc<Vec<[usize; 3]>>,
+        topology: Arc<Topology>,
+        frames: Frames,
+    ) -> Self {
+        Self {
+            positions,
+            faces,
+            topology,
+            source: frames.source,
+            areas: frames.areas,
+            planar: frames.planar,
+        }
     }
 
     /// Number of vertices `V`.

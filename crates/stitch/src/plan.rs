@@ -2,6 +2,7 @@
 
 use bhf_landmarks::Curve;
 use bhf_mesh::{TriMesh, C64};
+use rayon::prelude::*;
 use rstar::primitives::GeomWithData;
 use rstar::RTree;
 use serde::{Deserialize, Serialize};
@@ -87,7 +88,12 @@ pub fn plan(
         None => group_by_proximity(uv, curves, 2.0 * radius),
     };
     let nearest = NearestCurve::new(uv, curves, &groups, &reach);
-    let relative: Vec<Option<(usize, f64)>> = uv.iter().map(|&z| nearest.owner(z)).collect();
+    // One nearest-curve query per vertex, and the stars: independent, and on a large patch
+    // the plan's largest costs.
+    let (relative, stars): (Vec<Option<(usize, f64)>>, _) = rayon::join(
+        || uv.par_iter().map(|&z| nearest.owner(z)).collect(),
+        || vertex_stars(mesh),
+    );
     let mut owner: Vec<Option<usize>> = (0..mesh.num_faces())
         .map(|t| {
             mesh.faces()[t]
@@ -97,7 +103,6 @@ pub fn plan(
                 .map(|(g, _)| g)
         })
         .collect();
-    let stars = vertex_stars(mesh);
     let on_boundary = mesh.topology().boundary_vertex_mask();
     groups
         .into_iter()
