@@ -55,20 +55,20 @@ pub struct BandReport {
 /// distortion against each surface. [`run`](crate::run) makes it while the units are solved.
 pub struct Groundwork {
     pub mesh: TriMesh,
-    bands: Vec<Option<BandSetup>>,
-    flattening: Vec<(SurfaceKind, MapQuality)>,
+    pub bands: Vec<Option<BandSetup>>,
+    /// The flattening's distortion against each surface.
+    pub flattening: Vec<(SurfaceKind, MapQuality)>,
 }
 
 /// The [`Groundwork`] of `prepared` on `mesh`, its patch on the flattened surface: the one
 /// [`prepare`](crate::prepare) made, or [`Prepared::mesh`].
 pub fn groundwork_on(prepared: &Prepared, mesh: TriMesh) -> Result<Groundwork> {
     debug_assert_eq!(Some(mesh.positions()), prepared.surface(prepared.flattened));
-    let (bands, flattening) = rayon::join(
-        || set_up_bands(&mesh, &prepared.plan, &prepared.options),
-        || against_surfaces(prepared, &mesh, &prepared.uv()),
-    );
+    // One after the other: the surfaces' meshes are freed before the bands' factors are made.
+    let flattening = against_surfaces(prepared, &mesh, &prepared.uv());
+    let bands = set_up_bands(&mesh, &prepared.plan, &prepared.options)?;
     Ok(Groundwork {
-        bands: bands?,
+        bands,
         flattening,
         mesh,
     })
@@ -77,14 +77,17 @@ pub fn groundwork_on(prepared: &Prepared, mesh: TriMesh) -> Result<Groundwork> {
 /// Places `solutions` (in plan order) and inpaints the bands; checks that no face is folded,
 /// none above [`MAX_ABS_MU`] or under [`MIN_JACOBIAN_RATIO`] × the median Jacobian, and every
 /// landmark on its target. A broken promise is an error: nothing may be written then.
+/// `mesh` and `bands` are the [`Groundwork`]'s; the bands' set-ups are freed on return, before
+/// the measures and the files.
 pub fn assemble_map(
     prepared: &Prepared,
-    groundwork: &Groundwork,
+    mesh: &TriMesh,
+    bands: Vec<Option<BandSetup>>,
     solutions: &[LocalSolution],
 ) -> Result<Outcome> {
-    let mesh = &groundwork.mesh;
     let uv = prepared.uv();
-    let assembly = assemble_with(&uv, &prepared.plan, solutions, &groundwork.bands)?;
+    let assembly = assemble_with(&uv, &prepared.plan, solutions, &bands)?;
+    drop(bands);
     let bands = assembly
         .bands
         .iter()
@@ -163,10 +166,16 @@ fn check(q: &MapQuality, landmark_max_error: f64) -> Result<()> {
 
 /// The distortion of the flattening and of `outcome`'s map against each surface of the patch
 /// whose triangles are valid (a surface with a degenerate triangle is left out).
-pub fn measure(prepared: &Prepared, groundwork: &Groundwork, outcome: &Outcome) -> Distortion {
+/// `mesh` and `flattening` are the [`Groundwork`]'s.
+pub fn measure(
+    prepared: &Prepared,
+    mesh: &TriMesh,
+    flattening: Vec<(SurfaceKind, MapQuality)>,
+    outcome: &Outcome,
+) -> Distortion {
     Distortion {
-        flattening: groundwork.flattening.clone(),
-        map: against_surfaces(prepared, &groundwork.mesh, &outcome.map),
+        flattening,
+        map: against_surfaces(prepared, mesh, &outcome.map),
     }
 }
 

@@ -50,7 +50,7 @@ pub fn run_keeping(
     drop((units, inputs));
     let (outcome, summary) = finish_keeping(
         &prepared,
-        &groundwork,
+        groundwork,
         StageClock::new(),
         &solutions,
         solve,
@@ -74,13 +74,7 @@ pub fn finish(
     let clock = StageClock::new();
     let groundwork = groundwork_on(prepared, prepared.mesh()?)?;
     finish_keeping(
-        prepared,
-        &groundwork,
-        clock,
-        solutions,
-        solve,
-        output_dir,
-        outputs,
+        prepared, groundwork, clock, solutions, solve, output_dir, outputs,
     )
     .map(|(_, summary)| summary)
 }
@@ -88,7 +82,7 @@ pub fn finish(
 /// [`finish`] with the groundwork made; `clock` started when the assembly did.
 fn finish_keeping(
     prepared: &Prepared,
-    groundwork: &Groundwork,
+    groundwork: Groundwork,
     mut clock: StageClock,
     solutions: &[LocalSolution],
     solve: f64,
@@ -100,8 +94,13 @@ fn finish_keeping(
         seconds: solve,
         peak_mb: peak_resident_mb(),
     });
-    let mesh = &groundwork.mesh;
-    let outcome = assemble_map(prepared, groundwork, solutions)?;
+    let Groundwork {
+        mesh,
+        bands,
+        flattening,
+    } = groundwork;
+    let mesh = &mesh;
+    let outcome = assemble_map(prepared, mesh, bands, solutions)?;
     release_free_memory();
     clock.lap("assemble");
     let parts = outcome.band_seconds;
@@ -116,7 +115,7 @@ fn finish_keeping(
             peak_mb: None,
         });
     }
-    let distortion = measure(prepared, groundwork, &outcome);
+    let distortion = measure(prepared, mesh, flattening, &outcome);
     clock.lap("measure");
     let outputs = write_outputs(outputs, output_dir, prepared, mesh, &outcome, &distortion)?;
     clock.lap("write");
