@@ -6,7 +6,7 @@ use crate::inputs::read_inputs;
 use crate::job::CortexJob;
 use crate::outputs::write_outputs;
 use crate::prepare::{prepare, Prepared};
-use crate::summary::{peak_resident_mb, release_free_memory, Stage, StageClock, Summary};
+use crate::summary::{peak_resident_mb, Stage, StageClock, Summary};
 use anyhow::Result;
 use bhf_io::OutputSet;
 use bhf_stitch::{solve_units_beside, LocalSolution};
@@ -101,7 +101,6 @@ fn finish_keeping(
     } = groundwork;
     let mesh = &mesh;
     let outcome = assemble_map(prepared, mesh, bands, solutions)?;
-    release_free_memory();
     clock.lap("assemble");
     let parts = outcome.band_seconds;
     for (part, seconds) in [

@@ -123,25 +123,12 @@ impl StageClock {
     }
 }
 
-/// Hands the memory the stages so far have freed back to the system. glibc keeps freed memory
-/// in the arena of the thread that allocated it, where the other threads' allocations cannot
-/// reuse it, so the last stages' peaks would pile on top of the earlier stages' leftovers
-/// (measured at 160k vertices on 2 threads: 380-390 MB at the end instead of the flattening's
-/// 326 MB). Called once, after the assembly: each call makes the pages touched again later
-/// fault in anew (after every stage it cost 0.1-0.2 s at that size).
-pub fn release_free_memory() {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    // SAFETY: malloc_trim only returns the allocator's free pages; it touches no live memory.
-    unsafe {
-        libc::malloc_trim(0);
-    }
-}
-
 /// Makes every thread allocate from one heap (glibc's arena). With a heap per thread, what one
 /// stage frees on one thread is not reused by the next stage's allocations on another, and
 /// the peak grows with the work that runs side by side (measured at 160k vertices: 365 MB
-/// instead of 322 MB, on 1 thread as on 2, once the flattening's setup ran on the pool).
-/// Call before any thread is started.
+/// instead of 322 MB, on 1 thread as on 2, once the flattening's setup ran on the pool; with
+/// one heap, handing freed memory back to the system after the assembly, as `malloc_trim`
+/// did, no longer lowered the peak). Call before any thread is started.
 pub fn share_one_heap() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: mallopt only sets an allocator parameter; called before other threads exist.

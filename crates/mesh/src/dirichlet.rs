@@ -232,7 +232,7 @@ impl DirichletPattern {
             }
         }
         // Assembled once with unit entries, only for the layout: sprs sorts and merges.
-        let mut triplets = sprs::TriMat::new((count, count));
+        let mut triplets = sprs::TriMat::with_capacity((count, count), count + 2 * edges.len());
         for fi in 0..count {
             triplets.add_triplet(fi, fi, 1.0);
         }
