@@ -1,6 +1,7 @@
 //! Per-face derivatives of a piecewise-linear map, its Beltrami coefficient and Jacobian.
 
 use crate::{TriMesh, C64};
+use rayon::prelude::*;
 
 /// The constant derivatives of a PL map on one face: `f(z) = fz·z + fzbar·z̄ + c`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,12 +38,18 @@ pub fn differential(z: &[C64; 3], w: &[C64; 3]) -> Differential {
 /// Derivatives of the PL map `f` (`V` values) on every face, `F`.
 pub fn differentials(mesh: &TriMesh, f: &[C64]) -> Vec<Differential> {
     assert_eq!(f.len(), mesh.num_vertices(), "one map value per vertex");
+    // On a large mesh the flows and checks call this often enough that its faces are worth
+    // splitting between threads (in blocks large enough that the split costs nothing).
     mesh.faces()
-        .iter()
+        .par_iter()
+        .with_min_len(FACES_PER_TASK)
         .enumerate()
         .map(|(t, face)| differential(mesh.source_triangle(t), &face.map(|v| f[v])))
         .collect()
 }
+
+/// Faces of one task of [`differentials`].
+const FACES_PER_TASK: usize = 1 << 14;
 
 /// Beltrami coefficient of `f` on every face, `F`.
 pub fn beltrami_coefficients(mesh: &TriMesh, f: &[C64]) -> Vec<C64> {
