@@ -21,6 +21,7 @@ use bhf_mesh::{
     beltrami_weights_around, cotan_weights, differentials, map_quality, Differential,
     DirichletSolver, LinearBeltramiSolver, MapQuality, TriMesh, C64,
 };
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// The unit-disk map of a patch, its distortion and what the repair did.
@@ -175,19 +176,27 @@ pub(crate) fn bad_faces(mesh: &TriMesh, f: &[C64]) -> Vec<usize> {
 
 /// [`bad_faces`] of a map with the face differentials `d`.
 fn bad_of(d: &[Differential]) -> Vec<usize> {
-    let mut jacobians: Vec<f64> = d.iter().map(|x| x.jacobian()).collect();
+    // Run between the rebuilds of the whole mesh's map, when no other work is left to run
+    // beside them: the per-face tests are split between threads.
+    let jacobians: Vec<f64> = d
+        .par_iter()
+        .with_min_len(FACES_PER_TASK)
+        .map(|x| x.jacobian())
+        .collect();
     let floor = {
         let mut order = jacobians.clone();
         let middle = order.len() / 2;
         MIN_JACOBIAN_RATIO * *order.select_nth_unstable_by(middle, f64::total_cmp).1
     };
-    jacobians.iter_mut().enumerate().for_each(|(t, j)| {
-        if !(d[t].mu().norm() <= FLATTENING_MAX_ABS_MU) {
-            *j = f64::NAN;
-        }
-    });
-    (0..d.len()).filter(|&t| !(jacobians[t] > floor)).collect()
+    (0..d.len())
+        .into_par_iter()
+        .with_min_len(FACES_PER_TASK)
+        .filter(|&t| !(d[t].mu().norm() <= FLATTENING_MAX_ABS_MU && jacobians[t] > floor))
+        .collect()
 }
+
+/// Faces of one task of the per-face tests.
+const FACES_PER_TASK: usize = 1 << 14;
 
 /// Up to [`REBUILDS_PER_ROUND`] linear Beltrami rebuilds of `f` around its bad faces, each
 /// with their `|μ|` lowered to [`REPAIRED_ABS_MU`]; returns the faces still bad.
@@ -204,7 +213,11 @@ fn rebuild_bad_faces(
         if bad.is_empty() {
             return Ok(bad);
         }
-        let mut mu: Vec<C64> = d.iter().map(|x| x.mu()).collect();
+        let mut mu: Vec<C64> = d
+            .par_iter()
+            .with_min_len(FACES_PER_TASK)
+            .map(|x| x.mu())
+            .collect();
         for &t in &bad {
             mu[t] = lowered(mu[t]);
         }
