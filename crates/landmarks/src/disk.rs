@@ -48,53 +48,38 @@ pub fn cut_to_disk(
     remove: &[bool],
 ) -> Result<Patch, LandmarkError> {
     let remove = largest_masked_region(faces, remove);
-    let mut kept: Vec<[usize; 3]> = faces
-        .iter()
-        .filter(|f| f.iter().all(|&v| !remove[v]))
-        .copied()
+    // The faces left, as ids into `faces` and as their vertices (what the tests read).
+    let mut ids: Vec<usize> = (0..faces.len())
+        .filter(|&t| faces[t].iter().all(|&v| !remove[v]))
         .collect();
+    let mut kept: Vec<[usize; 3]> = ids.iter().map(|&t| faces[t]).collect();
     let mut trimmed = Trimmed::default();
     loop {
-        let before = kept.len();
-        kept = largest_component(&kept, positions.len());
-        trimmed.component_faces += before - kept.len();
+        let largest = largest_component(&kept, positions.len());
+        trimmed.component_faces += retain_faces(&mut ids, &mut kept, |t| largest[t]);
         let pinched = pinched_vertices(&kept, positions.len());
         if pinched.iter().any(|&p| p) {
-            let before = kept.len();
-            kept.retain(|f| !f.iter().any(|&v| pinched[v]));
-            trimmed.pinch_faces += before - kept.len();
+            let at_pinch: Vec<bool> = kept.iter().map(|f| f.iter().any(|&v| pinched[v])).collect();
+            trimmed.pinch_faces += retain_faces(&mut ids, &mut kept, |t| !at_pinch[t]);
             continue;
         }
         let ears = ear_faces(&kept);
-        if ears.is_empty() {
+        let (cut, count) = if ears.is_empty() {
             let peninsula = smallest_peninsula(&kept);
             if peninsula.is_empty() {
                 break;
             }
-            trimmed.peninsula_faces += peninsula.len();
-            let mut cut = vec![false; kept.len()];
-            for &t in &peninsula {
-                cut[t] = true;
-            }
-            kept = (0..kept.len())
-                .filter(|&t| !cut[t])
-                .map(|t| kept[t])
-                .collect();
-            continue;
+            (peninsula, &mut trimmed.peninsula_faces)
+        } else {
+            (ears, &mut trimmed.ear_faces)
+        };
+        let mut is_cut = vec![false; kept.len()];
+        for &t in &cut {
+            is_cut[t] = true;
         }
-        trimmed.ear_faces += ears.len();
-        let mut is_ear = vec![false; kept.len()];
-        for &t in &ears {
-            is_ear[t] = true;
-        }
-        kept = (0..kept.len())
-            .filter(|&t| !is_ear[t])
-            .map(|t| kept[t])
-            .collect();
+        *count += retain_faces(&mut ids, &mut kept, |t| !is_cut[t]);
     }
-    let index: std::collections::HashMap<[usize; 3], usize> =
-        faces.iter().enumerate().map(|(t, &f)| (f, t)).collect();
-    let kept: Vec<usize> = kept.iter().map(|f| index[f]).collect();
+    let kept = ids;
     let mut patch = patch_of_faces(positions, faces, &kept)?;
     patch.trimmed = trimmed;
     Ok(patch)
@@ -139,8 +124,8 @@ pub fn patch_of_faces(
 
 /// Faces with at least two sides on the boundary of `faces`.
 fn ear_faces(faces: &[[usize; 3]]) -> Vec<usize> {
-    let counts = edge_counts(faces);
-    let on_boundary = |a: usize, b: usize| counts[&[a.min(b), a.max(b)]] == 1;
+    let counts = EdgeCounts::new(faces);
+    let on_boundary = |a: usize, b: usize| counts.count(a, b) == 1;
     (0..faces.len())
         .filter(|&t| {
             let f = faces[t];
@@ -155,23 +140,24 @@ fn ear_faces(faces: &[[usize; 3]]) -> Vec<usize> {
 /// The faces on the smaller side of an inner edge joining two boundary vertices, if that side
 /// has at most [`PENINSULA_FRACTION`] of the faces (the first such edge in edge order).
 fn smallest_peninsula(faces: &[[usize; 3]]) -> Vec<usize> {
-    let counts = edge_counts(faces);
-    let mut on_boundary = std::collections::HashSet::new();
-    for (&[a, b], &n) in &counts {
+    let counts = EdgeCounts::new(faces);
+    let num_vertices = faces.iter().flatten().max().map_or(0, |&v| v + 1);
+    let mut on_boundary = vec![false; num_vertices];
+    for ([a, b], n) in counts.iter() {
         if n == 1 {
-            on_boundary.insert(a);
-            on_boundary.insert(b);
+            on_boundary[a] = true;
+            on_boundary[b] = true;
         }
     }
-    let mut chords: Vec<[usize; 2]> = counts
+    // In edge order, which is sorted.
+    let chords: Vec<[usize; 2]> = counts
         .iter()
-        .filter(|&(&[a, b], &n)| n == 2 && on_boundary.contains(&a) && on_boundary.contains(&b))
-        .map(|(&e, _)| e)
+        .filter(|&([a, b], n)| n == 2 && on_boundary[a] && on_boundary[b])
+        .map(|(e, _)| e)
         .collect();
-    chords.sort_unstable();
     let limit = (PENINSULA_FRACTION * faces.len() as f64) as usize;
     for chord in chords {
-        let sides = sides_of(faces, chord);
+        let sides = sides_of(faces, &counts, chord);
         if let Some(small) = sides
             .into_iter()
             .filter(|s| s.len() <= limit)
@@ -185,13 +171,31 @@ fn smallest_peninsula(faces: &[[usize; 3]]) -> Vec<usize> {
 
 /// The face components of `faces` when they may not be crossed at the edge `cut`; empty if
 /// the edge does not split them.
-fn sides_of(faces: &[[usize; 3]], cut: [usize; 2]) -> Vec<Vec<usize>> {
-    let mut by_edge: std::collections::HashMap<[usize; 2], Vec<usize>> =
-        std::collections::HashMap::new();
+/// `counts`: the [`EdgeCounts`] of `faces`.
+fn sides_of(faces: &[[usize; 3]], counts: &EdgeCounts, cut: [usize; 2]) -> Vec<Vec<usize>> {
+    let edge = |f: &[usize; 3], k: usize| {
+        counts
+            .index(f[k], f[(k + 1) % 3])
+            .expect("every side of a face is counted")
+    };
+    // The faces of each edge, at the edge's position: two at most where this runs (no vertex
+    // is pinched by then), but any number is kept.
+    let mut first = vec![0; counts.edges.len() + 1];
+    for f in faces {
+        for k in 0..3 {
+            first[edge(f, k) + 1] += 1;
+        }
+    }
+    for e in 0..counts.edges.len() {
+        first[e + 1] += first[e];
+    }
+    let mut of_edge = vec![0; first[counts.edges.len()]];
+    let mut fill = first.clone();
     for (t, f) in faces.iter().enumerate() {
         for k in 0..3 {
-            let (a, b) = (f[k], f[(k + 1) % 3]);
-            by_edge.entry([a.min(b), a.max(b)]).or_default().push(t);
+            let e = edge(f, k);
+            of_edge[fill[e]] = t;
+            fill[e] += 1;
         }
     }
     let mut component = vec![usize::MAX; faces.len()];
@@ -209,11 +213,11 @@ fn sides_of(faces: &[[usize; 3]], cut: [usize; 2]) -> Vec<Vec<usize>> {
             k += 1;
             for j in 0..3 {
                 let (a, b) = (f[j], f[(j + 1) % 3]);
-                let e = [a.min(b), a.max(b)];
-                if e == cut {
+                if [a.min(b), a.max(b)] == cut {
                     continue;
                 }
-                for &u in &by_edge[&e] {
+                let e = edge(&f, j);
+                for &u in &of_edge[first[e]..first[e + 1]] {
                     if component[u] == usize::MAX {
                         component[u] = id;
                         members.push(u);
@@ -230,16 +234,78 @@ fn sides_of(faces: &[[usize; 3]], cut: [usize; 2]) -> Vec<Vec<usize>> {
     }
 }
 
-/// How many faces use each undirected edge `[lo, hi]`.
-fn edge_counts(faces: &[[usize; 3]]) -> std::collections::HashMap<[usize; 2], usize> {
-    let mut counts = std::collections::HashMap::new();
-    for f in faces {
-        for k in 0..3 {
-            let (a, b) = (f[k], f[(k + 1) % 3]);
-            *counts.entry([a.min(b), a.max(b)]).or_default() += 1;
+/// How many faces use each undirected edge `[lo, hi]`, in edge order (by `lo`, then `hi`).
+/// The sides are bucketed at their lower vertex and counted by sorting each bucket: no
+/// hashing, which on a native-resolution hemisphere (a million sides, counted in every round
+/// of the cut) took most of the cut's time.
+struct EdgeCounts {
+    /// Per vertex `lo`, where its edges start in `edges`; its edges end at `end[lo]`.
+    start: Vec<usize>,
+    end: Vec<usize>,
+    /// `(hi, faces)` per edge.
+    edges: Vec<(usize, usize)>,
+}
+
+impl EdgeCounts {
+    fn new(faces: &[[usize; 3]]) -> Self {
+        let sides = |&f: &[usize; 3]| (0..3).map(move |k| (f[k], f[(k + 1) % 3]));
+        let num_vertices = faces.iter().flatten().max().map_or(0, |&v| v + 1);
+        let mut start = vec![0; num_vertices + 1];
+        for (a, b) in faces.iter().flat_map(sides) {
+            start[a.min(b) + 1] += 1;
         }
+        for v in 0..num_vertices {
+            start[v + 1] += start[v];
+        }
+        let mut his = vec![0; start[num_vertices]];
+        let mut fill = start.clone();
+        for (a, b) in faces.iter().flat_map(sides) {
+            let lo = a.min(b);
+            his[fill[lo]] = a.max(b);
+            fill[lo] += 1;
+        }
+        let mut edges = Vec::with_capacity(his.len() / 2 + 1);
+        let mut end = vec![0; num_vertices];
+        for lo in 0..num_vertices {
+            let bucket = &mut his[start[lo]..start[lo + 1]];
+            bucket.sort_unstable();
+            // Buckets only shrink when counted, so each one's edges fit where its sides were.
+            let first = edges.len();
+            for &hi in bucket.iter() {
+                match edges[first..].last_mut() {
+                    Some((last, count)) if *last == hi => *count += 1,
+                    _ => edges.push((hi, 1)),
+                }
+            }
+            start[lo] = first;
+            end[lo] = edges.len();
+        }
+        Self { start, end, edges }
     }
-    counts
+
+    /// The position of the edge `{a, b}` in edge order, if a face uses it.
+    fn index(&self, a: usize, b: usize) -> Option<usize> {
+        let (lo, hi) = (a.min(b), a.max(b));
+        let range = *self.start.get(lo)?..*self.end.get(lo)?;
+        let at = self.edges[range.clone()]
+            .binary_search_by_key(&hi, |e| e.0)
+            .ok()?;
+        Some(range.start + at)
+    }
+
+    /// How many faces use the edge `{a, b}`.
+    fn count(&self, a: usize, b: usize) -> usize {
+        self.index(a, b).map_or(0, |e| self.edges[e].1)
+    }
+
+    /// Every edge `[lo, hi]` with its count, in edge order.
+    fn iter(&self) -> impl Iterator<Item = ([usize; 2], usize)> + '_ {
+        (0..self.end.len()).flat_map(move |lo| {
+            self.edges[self.start[lo]..self.end[lo]]
+                .iter()
+                .map(move |&(hi, n)| ([lo, hi], n))
+        })
+    }
 }
 
 /// The largest edge-connected region of the masked vertices, as a mask.
@@ -278,8 +344,8 @@ fn find(parent: &mut [usize], mut x: usize) -> usize {
     x
 }
 
-/// The faces of the largest edge-connected component.
-fn largest_component(faces: &[[usize; 3]], num_vertices: usize) -> Vec<[usize; 3]> {
+/// Per face, whether it is in the largest edge-connected component.
+fn largest_component(faces: &[[usize; 3]], num_vertices: usize) -> Vec<bool> {
     let mut parent: Vec<usize> = (0..num_vertices).collect();
     for f in faces {
         for k in 0..3 {
@@ -292,21 +358,40 @@ fn largest_component(faces: &[[usize; 3]], num_vertices: usize) -> Vec<[usize; 3
         count[find(&mut parent, f[0])] += 1;
     }
     let Some(best) = (0..num_vertices).max_by_key(|&r| (count[r], usize::MAX - r)) else {
-        return Vec::new();
+        return vec![false; faces.len()];
     };
     faces
         .iter()
-        .filter(|f| find(&mut parent, f[0]) == best)
-        .copied()
+        .map(|f| find(&mut parent, f[0]) == best)
         .collect()
+}
+
+/// Keeps the faces `t` (positions in `kept`, whose ids into the surface are `ids`) for which
+/// `keep(t)`; returns how many were dropped.
+fn retain_faces(
+    ids: &mut Vec<usize>,
+    kept: &mut Vec<[usize; 3]>,
+    keep: impl Fn(usize) -> bool,
+) -> usize {
+    let before = kept.len();
+    let mut t = 0;
+    ids.retain(|_| {
+        t += 1;
+        keep(t - 1)
+    });
+    let mut t = 0;
+    kept.retain(|_| {
+        t += 1;
+        keep(t - 1)
+    });
+    before - kept.len()
 }
 
 /// Vertices whose faces form more than one fan (or that sit on more than two boundary edges).
 fn pinched_vertices(faces: &[[usize; 3]], num_vertices: usize) -> Vec<bool> {
-    let edge_count = edge_counts(faces);
     let mut boundary_degree = vec![0usize; num_vertices];
     let mut pinched = vec![false; num_vertices];
-    for (&[a, b], &n) in &edge_count {
+    for ([a, b], n) in EdgeCounts::new(faces).iter() {
         if n == 1 {
             boundary_degree[a] += 1;
             boundary_degree[b] += 1;
