@@ -57,15 +57,17 @@ pub fn cut_to_disk(
     loop {
         let largest = largest_component(&kept, positions.len());
         trimmed.component_faces += retain_faces(&mut ids, &mut kept, |t| largest[t]);
-        let pinched = pinched_vertices(&kept, positions.len());
+        // One count of the edges serves every test of this round.
+        let counts = EdgeCounts::new(&kept);
+        let pinched = pinched_vertices(&counts, positions.len());
         if pinched.iter().any(|&p| p) {
             let at_pinch: Vec<bool> = kept.iter().map(|f| f.iter().any(|&v| pinched[v])).collect();
             trimmed.pinch_faces += retain_faces(&mut ids, &mut kept, |t| !at_pinch[t]);
             continue;
         }
-        let ears = ear_faces(&kept);
+        let ears = ear_faces(&kept, &counts);
         let (cut, count) = if ears.is_empty() {
-            let peninsula = smallest_peninsula(&kept);
+            let peninsula = smallest_peninsula(&kept, &counts);
             if peninsula.is_empty() {
                 break;
             }
@@ -123,8 +125,8 @@ pub fn patch_of_faces(
 }
 
 /// Faces with at least two sides on the boundary of `faces`.
-fn ear_faces(faces: &[[usize; 3]]) -> Vec<usize> {
-    let counts = EdgeCounts::new(faces);
+/// `counts`: the [`EdgeCounts`] of `faces`.
+fn ear_faces(faces: &[[usize; 3]], counts: &EdgeCounts) -> Vec<usize> {
     let on_boundary = |a: usize, b: usize| counts.count(a, b) == 1;
     (0..faces.len())
         .filter(|&t| {
@@ -139,8 +141,8 @@ fn ear_faces(faces: &[[usize; 3]]) -> Vec<usize> {
 
 /// The faces on the smaller side of an inner edge joining two boundary vertices, if that side
 /// has at most [`PENINSULA_FRACTION`] of the faces (the first such edge in edge order).
-fn smallest_peninsula(faces: &[[usize; 3]]) -> Vec<usize> {
-    let counts = EdgeCounts::new(faces);
+/// `counts`: the [`EdgeCounts`] of `faces`.
+fn smallest_peninsula(faces: &[[usize; 3]], counts: &EdgeCounts) -> Vec<usize> {
     let num_vertices = faces.iter().flatten().max().map_or(0, |&v| v + 1);
     let mut on_boundary = vec![false; num_vertices];
     for ([a, b], n) in counts.iter() {
@@ -157,7 +159,7 @@ fn smallest_peninsula(faces: &[[usize; 3]]) -> Vec<usize> {
         .collect();
     let limit = (PENINSULA_FRACTION * faces.len() as f64) as usize;
     for chord in chords {
-        let sides = sides_of(faces, &counts, chord);
+        let sides = sides_of(faces, counts, chord);
         if let Some(small) = sides
             .into_iter()
             .filter(|s| s.len() <= limit)
@@ -388,10 +390,11 @@ fn retain_faces(
 }
 
 /// Vertices whose faces form more than one fan (or that sit on more than two boundary edges).
-fn pinched_vertices(faces: &[[usize; 3]], num_vertices: usize) -> Vec<bool> {
+/// `counts`: the [`EdgeCounts`] of the faces.
+fn pinched_vertices(counts: &EdgeCounts, num_vertices: usize) -> Vec<bool> {
     let mut boundary_degree = vec![0usize; num_vertices];
     let mut pinched = vec![false; num_vertices];
-    for ([a, b], n) in EdgeCounts::new(faces).iter() {
+    for ([a, b], n) in counts.iter() {
         if n == 1 {
             boundary_degree[a] += 1;
             boundary_degree[b] += 1;
@@ -425,7 +428,7 @@ mod tests {
         // The grid's diagonals leave one triangle alone at two of its corners: those ears go.
         assert_eq!(patch.trimmed.ear_faces, 2);
         assert_eq!(patch.mesh.num_vertices(), p.len() - 2);
-        assert!(ear_faces(patch.mesh.faces()).is_empty());
+        assert!(ear_faces(patch.mesh.faces(), &EdgeCounts::new(patch.mesh.faces())).is_empty());
         // Removing one interior vertex punches a hole: two boundary loops.
         let mut remove = vec![false; p.len()];
         remove[3 * 7 + 3] = true;
