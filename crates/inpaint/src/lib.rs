@@ -2,8 +2,9 @@
 //! on any triangle mesh.
 //!
 //! Owns: the fill of μ over the unknown faces by vectorial total variation or harmonically
-//! ([`fill_mu`]), the restore of the known values by a harmonic extension of the correction at
-//! the largest fold-free fraction ([`Restorer`]), the inpainting loop ([`inpaint`]), and what
+//! ([`fill_mu`], [`MuFiller`]), the restore of the known values by a harmonic extension of the
+//! correction at the largest fold-free fraction ([`Restorer`]), the inpainting loop
+//! ([`inpaint`]; [`InpaintSetup`] holds what it needs of the mesh and the mask alone), and what
 //! it is compared against: one linear Beltrami solve toward the same μ
 //! ([`linear_beltrami_inpainting`], also `inpaint` with `solver = "lbs"`) and interpolating
 //! the coordinates directly ([`interpolate_coordinates`]).
