@@ -7,6 +7,7 @@ use crate::job::{CortexJob, CurveSource, CurveTarget, Hemi, MedialWall};
 use crate::landmark_set::{read_landmark_set, transfer};
 use crate::subdivision::Subdivision;
 use anyhow::{bail, Context, Result};
+use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -63,22 +64,53 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
     let files = files(job)?;
     let mut digest = Sha256::new();
     digest.update(config);
-    let white = read_surface(&files.white, &mut digest)?;
+    // The files are hashed one by one in a fixed order (the digest names the plan), then
+    // parsed side by side: on a native-resolution hemisphere each takes tens of ms.
+    let others = [&files.pial, &files.inflated, &files.sphere];
+    let wall_path = match &files.medial_wall {
+        MedialWall::Thickness(p) | MedialWall::Mask(p) | MedialWall::Cortex(p) => p,
+    };
+    let hashed = std::iter::once(&files.white)
+        .chain(others.iter().filter_map(|p| p.as_ref()))
+        .chain([wall_path, &files.sulc]);
+    for path in hashed {
+        read_bytes(path, &mut digest)?;
+    }
+    let (surfaces, (wall, sulc)) = rayon::join(
+        || {
+            std::iter::once(Some(&files.white))
+                .chain(others.map(Option::as_ref))
+                .collect::<Vec<_>>()
+                .into_par_iter()
+                .map(|p| p.map(|p| bhf_io::read_surface(p)))
+                .collect::<Vec<_>>()
+        },
+        || {
+            rayon::join(
+                || read_medial_wall(&files.medial_wall),
+                || first_array(&files.sulc),
+            )
+        },
+    );
+    let mut surfaces = surfaces.into_iter();
+    let white = surfaces.next().flatten().expect("white is always read")?;
     let count = white.points.len();
-    let other = |path: &Option<std::path::PathBuf>, digest: &mut Sha256| -> Result<_> {
+    let mut other = |path: &Option<std::path::PathBuf>| -> Result<_> {
+        let parsed = surfaces.next().flatten();
         path.as_deref()
-            .map(|p| {
-                let s = read_surface(p, digest)?;
+            .zip(parsed)
+            .map(|(p, s)| {
+                let s = s?;
                 same_mesh(p, &s, &files.white, &white)?;
                 Ok(s.points)
             })
             .transpose()
     };
-    let pial = other(&files.pial, &mut digest)?;
-    let inflated = other(&files.inflated, &mut digest)?;
-    let sphere = other(&files.sphere, &mut digest)?;
-    let medial_wall = medial_wall(&files.medial_wall, count, &mut digest)?;
-    let sulc = read_array(&files.sulc, count, &mut digest)?;
+    let pial = other(&files.pial)?;
+    let inflated = other(&files.inflated)?;
+    let sphere = other(&files.sphere)?;
+    let medial_wall = wall_mask(&files.medial_wall, wall?, count)?;
+    let sulc = with_count(&files.sulc, sulc?, count)?;
     if let Some(v) = sulc.iter().position(|s| !s.is_finite()) {
         bail!(
             "{}: the value at vertex {v} is not a number",
@@ -294,11 +326,6 @@ fn read_bytes(path: &Path, digest: &mut Sha256) -> Result<()> {
     Ok(())
 }
 
-fn read_surface(path: &Path, digest: &mut Sha256) -> Result<bhf_io::MeshData> {
-    read_bytes(path, digest)?;
-    Ok(bhf_io::read_surface(path)?)
-}
-
 /// Another surface of the hemisphere must have the same vertices and triangles as white.
 fn same_mesh(
     path: &Path,
@@ -325,9 +352,8 @@ fn same_mesh(
     Ok(())
 }
 
-/// The one per-vertex array of `path`, which must have `count` values.
-fn read_array(path: &Path, count: usize, digest: &mut Sha256) -> Result<Vec<f64>> {
-    read_bytes(path, digest)?;
+/// The first per-vertex array of `path`, which must have one component.
+fn first_array(path: &Path) -> Result<Vec<f64>> {
     let arrays = bhf_io::read_vertex_data(path)?;
     let first = arrays
         .into_iter()
@@ -341,27 +367,51 @@ fn read_array(path: &Path, count: usize, digest: &mut Sha256) -> Result<Vec<f64>
             first.components
         );
     }
-    if first.values.len() != count {
+    Ok(first.values)
+}
+
+/// `values` read from `path`, checked to be one per vertex of a surface of `count`.
+fn with_count(path: &Path, values: Vec<f64>, count: usize) -> Result<Vec<f64>> {
+    if values.len() != count {
         bail!(
             "{}: {} values, but the surface has {count} vertices",
             shown(path),
-            first.values.len()
+            values.len()
         );
     }
-    Ok(first.values)
+    Ok(values)
+}
+
+/// What a medial-wall file holds: per-vertex values, or a cortex label's vertices.
+enum WallData {
+    Values(Vec<f64>),
+    Label(Vec<usize>),
+}
+
+fn read_medial_wall(wall: &MedialWall) -> Result<WallData> {
+    Ok(match wall {
+        MedialWall::Thickness(path) | MedialWall::Mask(path) => {
+            WallData::Values(first_array(path)?)
+        }
+        MedialWall::Cortex(path) => WallData::Label(bhf_io::read_label(path)?.vertices),
+    })
 }
 
 /// Per-vertex flags of the medial wall: thickness 0, a non-zero mask, or outside the cortex
 /// label.
-fn medial_wall(wall: &MedialWall, count: usize, digest: &mut Sha256) -> Result<Vec<bool>> {
-    let (path, is_wall): (&Path, fn(f64) -> bool) = match wall {
-        MedialWall::Thickness(path) => (path, |t| t == 0.0),
-        MedialWall::Mask(path) => (path, |m| m != 0.0),
-        MedialWall::Cortex(path) => {
-            read_bytes(path, digest)?;
-            let label = bhf_io::read_label(path)?;
+fn wall_mask(wall: &MedialWall, data: WallData, count: usize) -> Result<Vec<bool>> {
+    match (wall, data) {
+        (MedialWall::Thickness(path), WallData::Values(v)) => Ok(with_count(path, v, count)?
+            .into_iter()
+            .map(|t| t == 0.0)
+            .collect()),
+        (MedialWall::Mask(path), WallData::Values(v)) => Ok(with_count(path, v, count)?
+            .into_iter()
+            .map(|m| m != 0.0)
+            .collect()),
+        (MedialWall::Cortex(path), WallData::Label(vertices)) => {
             let mut wall = vec![true; count];
-            for &v in &label.vertices {
+            for v in vertices {
                 if v >= count {
                     bail!(
                         "{}: vertex {v} is out of range (the surface has {count})",
@@ -370,13 +420,10 @@ fn medial_wall(wall: &MedialWall, count: usize, digest: &mut Sha256) -> Result<V
                 }
                 wall[v] = false;
             }
-            return Ok(wall);
+            Ok(wall)
         }
-    };
-    Ok(read_array(path, count, digest)?
-        .into_iter()
-        .map(is_wall)
-        .collect())
+        _ => unreachable!("read_medial_wall reads what the config names"),
+    }
 }
 
 /// Ordered vertex ids from a FreeSurfer `.label`, a `.json` array or a `.csv`/text list.
