@@ -204,24 +204,23 @@ fn manifold_region(
     id: usize,
 ) -> Vec<usize> {
     for _ in 0..2 * mesh.num_faces() {
-        let faces: Vec<usize> = (0..owner.len()).filter(|&t| owner[t] == Some(id)).collect();
-        let Some(v) = first_pinched(mesh, &faces) else {
-            return faces;
+        let inside: Vec<bool> = owner.iter().map(|&g| g == Some(id)).collect();
+        let Some(v) = first_pinched(mesh, stars, &inside) else {
+            return (0..owner.len()).filter(|&t| inside[t]).collect();
         };
         let free: Vec<usize> = stars[v]
             .iter()
             .copied()
             .filter(|&t| owner[t].is_none())
             .collect();
-        let mut filled = owner.to_vec();
+        let mut filled = inside;
         for &t in &free {
-            filled[t] = Some(id);
+            filled[t] = true;
         }
-        let region: Vec<usize> = (0..filled.len())
-            .filter(|&t| filled[t] == Some(id))
-            .collect();
-        if !free.is_empty() && !is_pinched(mesh, &region, v) {
-            owner.copy_from_slice(&filled);
+        if !free.is_empty() && !is_pinched(mesh, &stars[v], &filled, v) {
+            for &t in &free {
+                owner[t] = Some(id);
+            }
             continue;
         }
         let mine: Vec<usize> = stars[v]
@@ -254,24 +253,25 @@ fn vertex_stars(mesh: &TriMesh) -> Vec<Vec<usize>> {
     stars
 }
 
-/// A vertex where the faces `region` meet in more than one fan, if any.
-fn first_pinched(mesh: &TriMesh, region: &[usize]) -> Option<usize> {
-    let mut around = vec![Vec::new(); mesh.num_vertices()];
-    for &t in region {
-        for &v in &mesh.faces()[t] {
-            around[v].push(t);
-        }
-    }
+/// The lowest vertex where the faces flagged `inside` meet in more than one fan, if any.
+/// `stars` are [`vertex_stars`]. Each vertex looks only at its own star, so the vertices are
+/// tested in parallel blocks (the plan repeats this once per mended pinch).
+fn first_pinched(mesh: &TriMesh, stars: &[Vec<usize>], inside: &[bool]) -> Option<usize> {
     (0..mesh.num_vertices())
-        .find(|&v| around[v].len() > 1 && fans_at(mesh, &around[v], v).len() > 1)
+        .into_par_iter()
+        .with_min_len(VERTICES_PER_TASK)
+        .find_first(|&v| is_pinched(mesh, &stars[v], inside, v))
 }
 
-fn is_pinched(mesh: &TriMesh, region: &[usize], v: usize) -> bool {
-    let around: Vec<usize> = region
-        .iter()
-        .copied()
-        .filter(|&t| mesh.faces()[t].contains(&v))
-        .collect();
+/// Vertices per task of [`first_pinched`]: a few thousand star tests outweigh a task's cost.
+const VERTICES_PER_TASK: usize = 1 << 12;
+
+/// Whether the faces of `star` (vertex `v`'s) flagged `inside` form more than one fan.
+fn is_pinched(mesh: &TriMesh, star: &[usize], inside: &[bool], v: usize) -> bool {
+    if star.iter().filter(|&&t| inside[t]).count() < 2 {
+        return false;
+    }
+    let around: Vec<usize> = star.iter().copied().filter(|&t| inside[t]).collect();
     fans_at(mesh, &around, v).len() > 1
 }
 
@@ -431,6 +431,15 @@ mod tests {
         (mesh, curves)
     }
 
+    /// [`first_pinched`] of the faces listed in `region`.
+    fn pinched(mesh: &TriMesh, region: &[usize]) -> Option<usize> {
+        let mut inside = vec![false; mesh.num_faces()];
+        for &t in region {
+            inside[t] = true;
+        }
+        first_pinched(mesh, &vertex_stars(mesh), &inside)
+    }
+
     fn owners(mesh: &TriMesh, p: &Plan) -> Vec<Option<usize>> {
         let mut owner = vec![None; mesh.num_faces()];
         for s in &p.subproblems {
@@ -457,7 +466,7 @@ mod tests {
         owners(&mesh, &p);
         for s in &p.subproblems {
             let faces: Vec<[usize; 3]> = s.region_faces.iter().map(|&t| mesh.faces()[t]).collect();
-            assert_eq!(first_pinched(&mesh, &s.region_faces), None);
+            assert_eq!(pinched(&mesh, &s.region_faces), None);
             assert!(!faces.is_empty() && !s.band_vertices.is_empty());
             // Band vertices are away from the curves, inside the region.
             for &v in &s.band_vertices {
@@ -528,10 +537,10 @@ mod tests {
                     .any(|u| curves.iter().any(|c| c.vertices.contains(u)))
             })
             .collect();
-        assert_eq!(first_pinched(&mesh, &raw), Some(v(-0.2, 0.0)));
+        assert_eq!(pinched(&mesh, &raw), Some(v(-0.2, 0.0)));
         let p = plan(&mesh, &uv, &curves, &[0.0; 2], Some(&groups), 0.1).unwrap();
         let region = &p.subproblems[0].region_faces;
-        assert_eq!(first_pinched(&mesh, region), None);
+        assert_eq!(pinched(&mesh, region), None);
         assert!(
             region.len() > raw.len(),
             "the faces around the pinch joined"
@@ -547,7 +556,7 @@ mod tests {
         let faces: Vec<usize> = (0..mesh.num_faces())
             .filter(|&t| mesh.faces()[t].contains(&u) || mesh.faces()[t].contains(&w))
             .collect();
-        assert_eq!(first_pinched(&mesh, &faces), Some(id(2, 2)));
+        assert_eq!(pinched(&mesh, &faces), Some(id(2, 2)));
     }
 
     #[test]
