@@ -1,6 +1,7 @@
 //! Dirichlet problems of a weighted graph Laplacian: harmonic extension on mesh vertices,
 //! harmonic and reweighted (TV) fills on the face graph.
 
+use crate::separated::{SeparatedFactor, SeparatedPattern, SPLIT_MIN_NODES};
 use crate::C64;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{
@@ -33,8 +34,14 @@ pub struct DirichletSolver {
     pattern: Arc<DirichletPattern>,
     /// Per free node, its couplings `(fixed node, weight)`.
     boundary: Vec<Vec<(usize, f64)>>,
-    /// The values of the Cholesky factor, laid out by `pattern.symbolic`.
-    factor: Vec<f64>,
+    factor: Factor,
+}
+
+/// A numeric factorization, of the kind the pattern's [`Ordering`] makes.
+enum Factor {
+    /// The Cholesky factor's values, laid out by the symbolic factorization.
+    Whole(Vec<f64>),
+    Separated(SeparatedFactor),
 }
 
 /// What a Dirichlet problem's solver needs of the graph and its fixed nodes but not of the
@@ -46,12 +53,26 @@ pub struct DirichletPattern {
     free_index: Vec<Option<usize>>,
     free_count: usize,
     edges: Vec<[usize; 2]>,
-    matrix: SymbolicSparseColMat<usize>,
+    /// The number of stored entries of the free block (both triangles and the diagonal).
+    stored: usize,
     /// Per edge: the stored entries it adds `+w` to (diagonals of its free ends) and `−w` to
     /// (the two off-diagonal entries when both ends are free); [`NO_SLOT`] where there is none.
     /// Plain indices, not `Option`s: half the memory, which on a large mesh is tens of MB.
     plus: Vec<[usize; 2]>,
     minus: Vec<[usize; 2]>,
+    ordering: Ordering,
+}
+
+/// How the free block is factored: whole, or (from [`SPLIT_MIN_NODES`] free nodes) in two
+/// halves side by side.
+enum Ordering {
+    Whole(Box<WholeBlock>),
+    Separated(Box<SeparatedPattern>),
+}
+
+/// The free block's pattern and its symbolic factorization (AMD-ordered).
+struct WholeBlock {
+    matrix: SymbolicSparseColMat<usize>,
     symbolic: SymbolicCholesky<usize>,
 }
 
@@ -115,7 +136,7 @@ impl DirichletSolver {
         weights: impl Iterator<Item = f64>,
     ) -> Result<Self, DirichletError> {
         let free_index = &pattern.free_index;
-        let mut values = vec![0.0; pattern.matrix.compute_nnz()];
+        let mut values = vec![0.0; pattern.stored];
         let mut boundary = vec![Vec::new(); pattern.free_count];
         for (e, w) in weights.enumerate() {
             for &slot in pattern.plus[e].iter().filter(|&&s| s != NO_SLOT) {
@@ -131,23 +152,12 @@ impl DirichletSolver {
                 }
             }
         }
-        let matrix = SparseColMatRef::new(pattern.matrix.as_ref(), &values);
-        let symbolic = &pattern.symbolic;
-        let mut factor = vec![0.0; symbolic.len_val()];
-        let par = get_global_parallelism();
-        let mut scratch =
-            MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()));
-        symbolic
-            .factorize_numeric_llt(
-                &mut factor,
-                matrix,
-                Side::Lower,
-                Default::default(),
-                par,
-                MemStack::new(&mut scratch),
-                Default::default(),
-            )
-            .map_err(|_| DirichletError::Singular)?;
+        let factor = match &pattern.ordering {
+            Ordering::Whole(block) => {
+                Factor::Whole(factor_whole(&block.matrix, &block.symbolic, &values)?)
+            }
+            Ordering::Separated(split) => Factor::Separated(split.factor(&values)?),
+        };
         Ok(Self {
             pattern,
             boundary,
@@ -180,15 +190,23 @@ impl DirichletSolver {
                 }
             }
         }
-        let symbolic = &self.pattern.symbolic;
-        let par = get_global_parallelism();
-        let mut scratch = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(2, par));
-        LltRef::new(symbolic, &self.factor).solve_in_place_with_conj(
-            Conj::No,
-            rhs.as_mut(),
-            par,
-            MemStack::new(&mut scratch),
-        );
+        match (&self.pattern.ordering, &self.factor) {
+            (Ordering::Whole(block), Factor::Whole(factor)) => {
+                let symbolic = &block.symbolic;
+                let par = get_global_parallelism();
+                let mut scratch = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(2, par));
+                LltRef::new(symbolic, factor).solve_in_place_with_conj(
+                    Conj::No,
+                    rhs.as_mut(),
+                    par,
+                    MemStack::new(&mut scratch),
+                );
+            }
+            (Ordering::Separated(split), Factor::Separated(factor)) => {
+                split.solve_in_place(factor, rhs.as_mut());
+            }
+            _ => unreachable!("a factor is made by its pattern's ordering"),
+        }
         let mut out = values.to_vec();
         for (node, fi) in free_index.iter().enumerate() {
             if let Some(fi) = *fi {
@@ -197,6 +215,31 @@ impl DirichletSolver {
         }
         out
     }
+}
+
+/// The numeric factor of the block `pattern` with stored `values`, ordered by `symbolic`.
+fn factor_whole(
+    pattern: &SymbolicSparseColMat<usize>,
+    symbolic: &SymbolicCholesky<usize>,
+    values: &[f64],
+) -> Result<Vec<f64>, DirichletError> {
+    let matrix = SparseColMatRef::new(pattern.as_ref(), values);
+    let mut factor = vec![0.0; symbolic.len_val()];
+    let par = get_global_parallelism();
+    let mut scratch =
+        MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()));
+    symbolic
+        .factorize_numeric_llt(
+            &mut factor,
+            matrix,
+            Side::Lower,
+            Default::default(),
+            par,
+            MemStack::new(&mut scratch),
+            Default::default(),
+        )
+        .map_err(|_| DirichletError::Singular)?;
+    Ok(factor)
 }
 
 fn check_weights(edges: &[(usize, usize, f64)]) -> Result<(), DirichletError> {
@@ -220,6 +263,15 @@ impl DirichletPattern {
     /// nodes flagged in `fixed` given. Errors: nothing fixed; a free block that cannot be
     /// factored.
     pub fn new(edges: &[[usize; 2]], fixed: &[bool]) -> Result<Self, DirichletError> {
+        Self::split_from(edges, fixed, SPLIT_MIN_NODES)
+    }
+
+    /// [`DirichletPattern::new`], split in halves from `split_min` free nodes.
+    fn split_from(
+        edges: &[[usize; 2]],
+        fixed: &[bool],
+        split_min: usize,
+    ) -> Result<Self, DirichletError> {
         if !fixed.iter().any(|&f| f) {
             return Err(DirichletError::NothingFixed);
         }
@@ -252,18 +304,19 @@ impl DirichletPattern {
         );
         // The ordering and the slot lookups are independent: on a large graph each is a
         // sizeable share of the setup.
-        let (symbolic, (plus, minus)) = rayon::join(
-            || symbolic_cholesky(&matrix),
+        let stored = matrix.compute_nnz();
+        let (ordering, (plus, minus)) = rayon::join(
+            || ordering(matrix, split_min),
             || slots(&csc, edges, &free_index),
         );
         Ok(Self {
             free_index,
             free_count: count,
             edges: edges.to_vec(),
-            matrix,
+            stored,
             plus,
             minus,
-            symbolic: symbolic?,
+            ordering: ordering?,
         })
     }
 
@@ -271,6 +324,21 @@ impl DirichletPattern {
     pub fn num_edges(&self) -> usize {
         self.edges.len()
     }
+}
+
+/// The free block's [`Ordering`]: separated from `split_min` nodes when its graph splits
+/// (the whole pattern is then no longer needed).
+fn ordering(
+    matrix: SymbolicSparseColMat<usize>,
+    split_min: usize,
+) -> Result<Ordering, DirichletError> {
+    if matrix.nrows() >= split_min {
+        if let Some(split) = SeparatedPattern::new(&matrix) {
+            return split.map(|s| Ordering::Separated(Box::new(s)));
+        }
+    }
+    let symbolic = symbolic_cholesky(&matrix)?;
+    Ok(Ordering::Whole(Box::new(WholeBlock { matrix, symbolic })))
 }
 
 fn symbolic_cholesky(
@@ -357,6 +425,71 @@ mod tests {
             first.reweighted(&bad),
             Err(DirichletError::BadWeight(0, _))
         ));
+    }
+
+    /// A `w × h` grid graph with both diagonals' one direction, weights varying, the
+    /// outer ring fixed.
+    fn weighted_grid(w: usize, h: usize) -> (Vec<(usize, usize, f64)>, Vec<bool>) {
+        let node = |i: usize, j: usize| w * j + i;
+        let mut edges = Vec::new();
+        for j in 0..h {
+            for i in 0..w {
+                let weight = |k: usize| 1.0 + 0.5 * ((i * 7 + j * 3 + k) % 5) as f64;
+                if i + 1 < w {
+                    edges.push((node(i, j), node(i + 1, j), weight(0)));
+                }
+                if j + 1 < h {
+                    edges.push((node(i, j), node(i, j + 1), weight(1)));
+                }
+                if i + 1 < w && j + 1 < h {
+                    edges.push((node(i, j), node(i + 1, j + 1), weight(2)));
+                }
+            }
+        }
+        let fixed = (0..w * h)
+            .map(|v| v % w == 0 || v % w == w - 1 || v / w == 0 || v / w == h - 1)
+            .collect();
+        (edges, fixed)
+    }
+
+    #[test]
+    fn a_block_split_in_halves_solves_as_the_whole_block_does() {
+        let (edges, fixed) = weighted_grid(41, 29);
+        let pairs: Vec<[usize; 2]> = edges.iter().map(|&(a, b, _)| [a, b]).collect();
+        let weights: Vec<f64> = edges.iter().map(|e| e.2).collect();
+        let split = Arc::new(DirichletPattern::split_from(&pairs, &fixed, 0).unwrap());
+        let whole = Arc::new(DirichletPattern::split_from(&pairs, &fixed, usize::MAX).unwrap());
+        assert!(matches!(split.ordering, Ordering::Separated(_)));
+        assert!(matches!(whole.ordering, Ordering::Whole(_)));
+        let n = fixed.len();
+        let values: Vec<C64> = (0..n)
+            .map(|v| C64::new((v as f64 * 0.37).sin(), (v as f64 * 0.11).cos()))
+            .collect();
+        let sources: Vec<C64> = (0..n)
+            .map(|v| C64::new(0.01 * (v % 13) as f64, -0.02))
+            .collect();
+        let halves = DirichletSolver::with_pattern(split, &weights).unwrap();
+        let one = DirichletSolver::with_pattern(whole, &weights).unwrap();
+        let x = halves.solve_with_sources(&values, Some(&sources));
+        let y = one.solve_with_sources(&values, Some(&sources));
+        let largest = y.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        for v in 0..n {
+            assert!(
+                (x[v] - y[v]).norm() < 1e-12 * largest,
+                "node {v}: {} vs {}",
+                x[v],
+                y[v]
+            );
+        }
+        // And the equations themselves: at every free node, Σ w (x_v − x_u) = s_v.
+        let mut residual = vec![C64::default(); n];
+        for &(a, b, w) in &edges {
+            residual[a] += w * (x[a] - x[b]);
+            residual[b] += w * (x[b] - x[a]);
+        }
+        for v in (0..n).filter(|&v| !fixed[v]) {
+            assert!((residual[v] - sources[v]).norm() < 1e-10, "node {v}");
+        }
     }
 
     #[test]

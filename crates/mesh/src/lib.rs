@@ -29,6 +29,7 @@ mod lbs;
 mod mesh;
 mod plmap;
 mod reindex;
+mod separated;
 mod subdivide;
 mod topology;
 
