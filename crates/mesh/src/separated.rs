@@ -96,6 +96,11 @@ impl SeparatedPattern {
         })
     }
 
+    /// The number of values of both halves' factors.
+    pub(crate) fn factor_len(&self) -> usize {
+        self.halves.iter().map(|h| h.symbolic.len_val()).sum()
+    }
+
     /// Factors the free block whose stored values (laid out as the `matrix` this pattern was
     /// made from) are `values`.
     pub(crate) fn factor(&self, values: &[f64]) -> Result<SeparatedFactor, DirichletError> {
