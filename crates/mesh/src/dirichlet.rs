@@ -312,18 +312,7 @@ impl DirichletPattern {
                 count += 1;
             }
         }
-        // Assembled once with unit entries, only for the layout: sprs sorts and merges.
-        let mut triplets = sprs::TriMat::with_capacity((count, count), count + 2 * edges.len());
-        for fi in 0..count {
-            triplets.add_triplet(fi, fi, 1.0);
-        }
-        for &[a, b] in edges {
-            if let (Some(fa), Some(fb)) = (free_index[a], free_index[b]) {
-                triplets.add_triplet(fa, fb, 1.0);
-                triplets.add_triplet(fb, fa, 1.0);
-            }
-        }
-        let csc: sprs::CsMat<f64> = triplets.to_csc();
+        let csc = free_block_layout(edges, &free_index, count);
         let matrix = SymbolicSparseColMat::new_checked(
             count,
             count,
@@ -381,10 +370,65 @@ fn symbolic_cholesky(
         .map_err(|_| DirichletError::Singular)
 }
 
+/// The free block's layout as an sprs matrix (unit entries): per free node's column, itself
+/// and its free neighbours, sorted, each once. Counted and placed straight from the edges:
+/// sprs's triplet conversion sorts all the entries and took 0.11 s of the 160k-vertex
+/// flattening's critical path; this takes a tenth of that.
+fn free_block_layout(
+    edges: &[[usize; 2]],
+    free_index: &[Option<usize>],
+    count: usize,
+) -> sprs::CsMat<u8> {
+    let free_pairs = || {
+        edges
+            .iter()
+            .filter_map(|&[a, b]| Some((free_index[a]?, free_index[b]?)))
+    };
+    let mut indptr = vec![0usize; count + 1];
+    for (fa, fb) in free_pairs() {
+        indptr[fa + 1] += 1;
+        indptr[fb + 1] += 1;
+    }
+    for j in 0..count {
+        indptr[j + 1] += indptr[j] + 1;
+    }
+    let mut next: Vec<usize> = indptr[..count].to_vec();
+    let mut indices = vec![0usize; indptr[count]];
+    for (j, at) in next.iter_mut().enumerate() {
+        indices[*at] = j;
+        *at += 1;
+    }
+    for (fa, fb) in free_pairs() {
+        indices[next[fa]] = fb;
+        next[fa] += 1;
+        indices[next[fb]] = fa;
+        next[fb] += 1;
+    }
+    // Sorted, and an edge listed twice kept once (the columns close up behind).
+    let mut kept = 0;
+    let mut start = 0;
+    for j in 0..count {
+        let end = indptr[j + 1];
+        indices[start..end].sort_unstable();
+        let column_start = kept;
+        for k in start..end {
+            if kept == column_start || indices[kept - 1] != indices[k] {
+                indices[kept] = indices[k];
+                kept += 1;
+            }
+        }
+        start = end;
+        indptr[j + 1] = kept;
+    }
+    indices.truncate(kept);
+    let ones = vec![1u8; kept];
+    sprs::CsMat::new_csc((count, count), indptr, indices, ones)
+}
+
 /// Per edge, the stored entries of `csc` its weight adds to and subtracts from.
 #[allow(clippy::type_complexity)]
 fn slots(
-    csc: &sprs::CsMat<f64>,
+    csc: &sprs::CsMat<u8>,
     edges: &[[usize; 2]],
     free_index: &[Option<usize>],
 ) -> (Vec<[usize; 2]>, Vec<[usize; 2]>) {
@@ -542,6 +586,26 @@ mod tests {
             DirichletSolver::with_pattern(pattern, &[1.0, f64::INFINITY, 1.0, 1.0]),
             Err(DirichletError::BadWeight(1, _))
         ));
+    }
+
+    #[test]
+    fn an_edge_listed_twice_counts_twice() {
+        let fixed = [true, false, false, true];
+        let values = [
+            C64::new(1.0, 0.0),
+            C64::default(),
+            C64::default(),
+            C64::new(0.0, 2.0),
+        ];
+        let twice = [(0, 1, 2.0), (1, 2, 1.0), (2, 3, 3.0), (2, 1, 1.0)];
+        let summed = [(0, 1, 2.0), (1, 2, 2.0), (2, 3, 3.0)];
+        let a = DirichletSolver::new(&twice, &fixed).unwrap().solve(&values);
+        let b = DirichletSolver::new(&summed, &fixed)
+            .unwrap()
+            .solve(&values);
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).norm() < 1e-14, "{x} vs {y}");
+        }
     }
 
     #[test]
