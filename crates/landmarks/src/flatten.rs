@@ -107,8 +107,12 @@ pub fn flatten_to_disk(
     let (solver, (centre, neighbours)) = rayon::join(
         || LinearBeltramiSolver::new(mesh, &conformal, &fixed),
         || {
-            let centre = anchors.map_or_else(|| farthest_from_boundary(mesh, boundary), |[c, _]| c);
-            (centre, vertex_neighbours(mesh))
+            let neighbours = vertex_neighbours(mesh);
+            let centre = anchors.map_or_else(
+                || farthest_from_boundary(mesh, &neighbours, boundary),
+                |[c, _]| c,
+            );
+            (centre, neighbours)
         },
     );
     let solver = solver?;
@@ -407,20 +411,18 @@ fn boundary_angles(
     (angles, floored)
 }
 
-/// The vertex with the largest edge-path distance to the boundary (Dijkstra from it).
-fn farthest_from_boundary(mesh: &TriMesh, boundary: &[usize]) -> usize {
+/// The vertex with the largest edge-path distance to the boundary (Dijkstra from it, over
+/// the [`vertex_neighbours`] lists the flattening keeps anyway).
+fn farthest_from_boundary(mesh: &TriMesh, neighbours: &[Vec<usize>], boundary: &[usize]) -> usize {
     use std::cmp::Reverse;
     use std::collections::BinaryHeap;
     let p = mesh.positions();
-    let mut neighbours = vec![Vec::new(); mesh.num_vertices()];
-    for &[a, b] in mesh.topology().edges() {
-        let d = (0..3)
+    let length = |a: usize, b: usize| {
+        (0..3)
             .map(|k| (p[a][k] - p[b][k]).powi(2))
             .sum::<f64>()
-            .sqrt();
-        neighbours[a].push((b, d));
-        neighbours[b].push((a, d));
-    }
+            .sqrt()
+    };
     let mut dist = vec![f64::INFINITY; mesh.num_vertices()];
     let mut heap = BinaryHeap::new();
     for &v in boundary {
@@ -431,7 +433,8 @@ fn farthest_from_boundary(mesh: &TriMesh, boundary: &[usize]) -> usize {
         if d > dist[v] {
             continue;
         }
-        for &(u, w) in &neighbours[v] {
+        for &u in &neighbours[v] {
+            let w = length(v, u);
             if d + w < dist[u] {
                 dist[u] = d + w;
                 heap.push((Reverse(OrdF64(d + w)), u));
