@@ -3,7 +3,10 @@
 //! Owns: [`TriMesh`] (a validated, consistently oriented, manifold triangle mesh in 2D or 3D,
 //! with each face's source triangle in its own plane), its [`Topology`] (edges, face adjacency,
 //! boundary loops, Euler characteristic), the regular [`grid`] on `[-1,1]²`, and the per-face
-//! quantities of a PL map `f: mesh → ℂ` (`f_z`, `f_z̄`, Beltrami coefficient μ, Jacobian).
+//! quantities of a PL map `f: mesh → ℂ` (`f_z`, `f_z̄`, Beltrami coefficient μ, Jacobian),
+//! and the sparse Dirichlet solvers every linear system of the pipeline goes through
+//! ([`DirichletSolver`], [`LinearBeltramiSolver`]; large blocks factored in two halves side by
+//! side, see docs/method.md §6).
 //!
 //! Depends on no other bhf crate; every other stage depends on this one.
 //!
