@@ -155,6 +155,16 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
         })
         .collect::<Result<_>>()?;
     let place = |p: Vec<[f64; 3]>| subdivision.points(if job.mirror { mirrored(p) } else { p });
+    // Each array is extended on its own: at native size, tens of milliseconds together.
+    let (white, (pial, (inflated, sulc))) = rayon::join(
+        || place(white.points),
+        || {
+            rayon::join(
+                || pial.map(place),
+                || rayon::join(|| inflated.map(place), || subdivision.values(sulc)),
+            )
+        },
+    );
     Ok(Inputs {
         input_triangles: if job.mirror {
             reversed(input_triangles)
@@ -162,11 +172,11 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
             input_triangles
         },
         triangles,
-        white: place(white.points),
-        pial: pial.map(place),
-        inflated: inflated.map(place),
+        white,
+        pial,
+        inflated,
         medial_wall,
-        sulc: subdivision.values(sulc),
+        sulc,
         curves,
         anchors,
         subdivision,

@@ -9,7 +9,8 @@ use crate::error::IoError;
 /// Writes `bytes` to `path` atomically.
 ///
 /// The bytes go to a hidden temporary file in the same directory (`.NAME.XXXXXX.tmp`), which is
-/// flushed to disk and then renamed over `path`. On any error the temporary file is removed and
+/// flushed to disk (a file staged in an [`OutputSet`](crate::OutputSet) when its set is
+/// committed) and then renamed over `path`. On any error the temporary file is removed and
 /// `path` is untouched (an existing file there keeps its old content). The new file gets the
 /// usual permissions (`0o666` less the umask on Unix), not the private ones of a temporary file.
 ///
@@ -49,9 +50,13 @@ pub(crate) fn write_atomic_with(
         .and_then(|()| buffered.flush())
         .map_err(|e| fail("cannot write the temporary file", e))?;
     drop(buffered);
-    tmp.as_file()
-        .sync_all()
-        .map_err(|e| fail("cannot flush the temporary file to disk", e))?;
+    // A staged output is flushed with the rest of its set when the set is committed
+    // (`OutputSet::commit`, all files side by side), so its writer need not wait on the disk.
+    if !crate::output_set::is_staged(path) {
+        tmp.as_file()
+            .sync_all()
+            .map_err(|e| fail("cannot flush the temporary file to disk", e))?;
+    }
     // On failure `persist` hands the temporary file back inside the error; dropping it deletes it.
     tmp.persist(path)
         .map_err(|e| fail("cannot move the finished file into place", e.error))?;

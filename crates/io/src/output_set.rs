@@ -38,6 +38,33 @@ pub(crate) fn final_place(path: &Path) -> PathBuf {
         .unwrap_or_else(|| path.to_path_buf())
 }
 
+/// Whether `path` is inside a live staging folder.
+pub(crate) fn is_staged(path: &Path) -> bool {
+    staged()
+        .iter()
+        .any(|(staging, _)| path.starts_with(staging))
+}
+
+/// Flushes every file of `paths` to disk, side by side (each waits on the disk, not the CPU).
+fn flush_all(paths: &[(PathBuf, PathBuf)]) -> Result<(), IoError> {
+    std::thread::scope(|scope| {
+        let flushes: Vec<_> = paths
+            .iter()
+            .map(|(staged, path)| {
+                scope.spawn(move || {
+                    std::fs::File::open(staged)
+                        .and_then(|f| f.sync_all())
+                        .map_err(|e| IoError::new(path, format!("cannot flush it to disk: {e}")))
+                })
+            })
+            .collect();
+        flushes.into_iter().try_for_each(|f| {
+            f.join()
+                .expect("opening and flushing a file does not panic")
+        })
+    })
+}
+
 /// The files of one run, staged until [`commit`](OutputSet::commit).
 #[derive(Debug, Default)]
 pub struct OutputSet {
@@ -149,6 +176,8 @@ impl OutputSet {
                 return Err(IoError::new(path, "is a folder, not a file"));
             }
         }
+        // Flushed before any moves in: after a crash the set is either absent or on disk whole.
+        flush_all(&self.files)?;
         let mut moved: Vec<(&Path, Option<PathBuf>)> = Vec::new();
         for (staged, path) in &self.files {
             if let Err(e) = replace(staged, path).map(|backup| moved.push((path, backup))) {

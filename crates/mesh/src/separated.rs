@@ -106,18 +106,10 @@ impl SeparatedPattern {
     pub(crate) fn factor(&self, values: &[f64]) -> Result<SeparatedFactor, DirichletError> {
         let [a, b] = &self.halves;
         let (first, second) = rayon::join(|| a.factor(values), || b.factor(values));
-        let ((va, ca), (vb, cb)) = (first?, second?);
+        let ((va, ca, sa), (vb, cb, sb)) = (first?, second?);
         let mut schur = self.separator_block(values);
-        for c in [&ca, &cb] {
-            faer::linalg::matmul::matmul(
-                schur.as_mut(),
-                Accum::Add,
-                c.as_ref(),
-                c.transpose(),
-                1.0,
-                Par::Seq,
-            );
-        }
+        schur += sa;
+        schur += sb;
         let schur = schur
             .llt(Side::Lower)
             .map_err(|_| DirichletError::Singular)?;
@@ -353,8 +345,11 @@ impl Half {
         }
     }
 
-    /// The half's numeric factor from the whole block's `values`, and its trailing corner.
-    fn factor(&self, values: &[f64]) -> Result<(Vec<f64>, Mat<f64>), DirichletError> {
+    /// The half's numeric factor from the whole block's `values`, its trailing corner `C`,
+    /// and `C Cᵀ` (dense: with a separator of 600 nodes it costs a tenth of the half's
+    /// factorization, so each half computes its own, side by side).
+    #[allow(clippy::type_complexity)]
+    fn factor(&self, values: &[f64]) -> Result<(Vec<f64>, Mat<f64>, Mat<f64>), DirichletError> {
         let own_values: Vec<f64> = self.gather.iter().map(|&p| values[p as usize]).collect();
         let matrix = SparseColMatRef::new(self.matrix.as_ref(), &own_values);
         let mut factor = vec![0.0; self.symbolic.len_val()];
@@ -374,7 +369,17 @@ impl Half {
             )
             .map_err(|_| DirichletError::Singular)?;
         let corner = self.corner(&factor);
-        Ok((factor, corner))
+        let k = corner.nrows();
+        let mut product = Mat::<f64>::zeros(k, k);
+        faer::linalg::matmul::matmul(
+            product.as_mut(),
+            Accum::Replace,
+            corner.as_ref(),
+            corner.transpose(),
+            1.0,
+            Par::Seq,
+        );
+        Ok((factor, corner, product))
     }
 
     /// The factor's rows and columns past the own nodes (the separator's), dense.

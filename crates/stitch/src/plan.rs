@@ -95,6 +95,8 @@ pub fn plan(
         || vertex_stars(mesh),
     );
     let mut owner: Vec<Option<usize>> = (0..mesh.num_faces())
+        .into_par_iter()
+        .with_min_len(VERTICES_PER_TASK)
         .map(|t| {
             mesh.faces()[t]
                 .iter()
@@ -263,7 +265,8 @@ fn first_pinched(mesh: &TriMesh, stars: &[Vec<usize>], inside: &[bool]) -> Optio
         .find_first(|&v| is_pinched(mesh, &stars[v], inside, v))
 }
 
-/// Vertices per task of [`first_pinched`]: a few thousand star tests outweigh a task's cost.
+/// Vertices (or faces) per task of the plan's parallel loops: a few thousand star tests or
+/// lookups outweigh a task's cost.
 const VERTICES_PER_TASK: usize = 1 << 12;
 
 /// Whether the faces of `star` (vertex `v`'s) flagged `inside` form more than one fan.
@@ -345,7 +348,10 @@ fn band(
     id: usize,
 ) -> Vec<usize> {
     let core = CORE_FRACTION * nearest.reach(id);
+    // A nearest-curve query per vertex of the region: split between threads.
     (0..stars.len())
+        .into_par_iter()
+        .with_min_len(VERTICES_PER_TASK)
         .filter(|&v| !on_boundary[v] && stars[v].iter().all(|&t| inside[t]))
         .filter(|&v| nearest.to_group(uv[v], id) > core)
         .collect()

@@ -454,8 +454,8 @@ struct StageRow {
 /// The stage table of the main job in `config`, per subdivision level and thread count: the
 /// fastest of `--repeat` runs, the runs of all cases interleaved so that a busy machine slows
 /// them alike. Each run is a `bhf --threads T run` of its own (a copy of the config with its
-/// `subdivide` and `output_dir` changed, outputs in a scratch folder), so that its peak
-/// memory is its own.
+/// `subdivide` and `output_dir` changed, outputs in a fresh scratch folder, removed after
+/// the run), so that its peak memory is its own.
 fn cortex_rows(args: &BenchArgs, config: &Path) -> Result<()> {
     let (job, _) = crate::config::read_job(config)?;
     let crate::config::Job::Cortex(job) = job else {
@@ -529,6 +529,11 @@ fn cortex_cases(
             );
             let summary: serde_json::Value =
                 serde_json::from_slice(&std::fs::read(dir.join("summary.json"))?)?;
+            // Every run writes into a fresh folder, as a batch job writes each subject's own:
+            // replacing the last run's files would time their deletion (at 160k vertices,
+            // 113 MB and 0.05 s, waiting on the disk) in every run after the first.
+            std::fs::remove_dir_all(&dir)
+                .with_context(|| format!("{}: cannot remove the run's outputs", dir.display()))?;
             if best[k].as_ref().is_none_or(|(s, _)| seconds < *s) {
                 best[k] = Some((seconds, summary));
             }
