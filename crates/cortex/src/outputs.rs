@@ -106,29 +106,57 @@ fn write_mesh_files(
         tcoords: Some("tcoords".into()),
         ..Default::default()
     };
-    bhf_io::write_mesh(&paths.surface, &surface)?;
+    // The two meshes are encoded side by side (each takes a tenth of a second at native
+    // size), at the cost of a copy of the arrays they share.
     let flat = MeshData {
         points: map.iter().map(|z| [z.re, z.im, 0.0]).collect(),
-        ..surface
+        triangles: surface.triangles.clone(),
+        point_data: surface.point_data.clone(),
+        cell_data: surface.cell_data.clone(),
+        tcoords: surface.tcoords.clone(),
+        ..Default::default()
     };
-    bhf_io::write_mesh(&paths.flat, &flat)?;
     let names = [StringArray {
         name: "curve_names".into(),
         values: prepared.curves.iter().map(|c| c.name.clone()).collect(),
     }];
-    bhf_io::write_mesh_with_field_data(&paths.landmarks, &flat_landmarks(prepared, map), &names)?;
-    bhf_io::write_mesh_with_field_data(
-        &paths.landmarks_3d,
-        &surface_landmarks(prepared, display),
-        &names,
-    )?;
-    write_full_surface(
-        &paths.gifti_surface,
-        &paths.gifti_data,
-        prepared,
-        map,
-        fields,
-    )
+    let (meshes, (curves, full)) = rayon::join(
+        || {
+            let (surface, flat) = rayon::join(
+                || bhf_io::write_mesh(&paths.surface, &surface),
+                || bhf_io::write_mesh(&paths.flat, &flat),
+            );
+            surface.and(flat)
+        },
+        || {
+            rayon::join(
+                || {
+                    bhf_io::write_mesh_with_field_data(
+                        &paths.landmarks,
+                        &flat_landmarks(prepared, map),
+                        &names,
+                    )?;
+                    bhf_io::write_mesh_with_field_data(
+                        &paths.landmarks_3d,
+                        &surface_landmarks(prepared, display),
+                        &names,
+                    )
+                },
+                || {
+                    write_full_surface(
+                        &paths.gifti_surface,
+                        &paths.gifti_data,
+                        prepared,
+                        map,
+                        fields,
+                    )
+                },
+            )
+        },
+    );
+    meshes?;
+    curves?;
+    full
 }
 
 /// The per-vertex and per-face quantities every output shares.

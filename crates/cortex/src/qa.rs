@@ -12,6 +12,7 @@ use bhf_render::{
     hstack, mix, render_surface, text_size, titled, vstack, Camera, Colormap, Image, Rgb,
     SurfaceImage, View2, BLACK, WHITE,
 };
+use rayon::prelude::*;
 
 /// Side of each map panel, pixels.
 const PANEL: usize = 560;
@@ -69,18 +70,21 @@ pub fn qa_figure(
     log_area: &[f64],
 ) -> Image {
     let page = Page::new(prepared, mesh, outcome);
-    let top = hstack(
-        &[
-            page.sulc_panel(),
-            page.mu_panel(abs_mu),
-            page.area_panel(log_area),
-        ],
-        GAP,
-        WHITE,
-    );
-    let lateral = page.brain_panel(true);
-    let medial = page.brain_panel(false);
-    let bottom = hstack(&[page.before_after_panel(), lateral, medial], GAP, WHITE);
+    // Each panel draws every face of the surface on its own: drawn side by side, the page
+    // takes about as long as the other outputs together instead of twice as long.
+    let panels: Vec<Image> = (0..6)
+        .into_par_iter()
+        .map(|k| match k {
+            0 => page.sulc_panel(),
+            1 => page.mu_panel(abs_mu),
+            2 => page.area_panel(log_area),
+            3 => page.before_after_panel(),
+            4 => page.brain_panel(true),
+            _ => page.brain_panel(false),
+        })
+        .collect();
+    let top = hstack(&panels[..3], GAP, WHITE);
+    let bottom = hstack(&panels[3..], GAP, WHITE);
     let figures = text_block(&key_figures(prepared, outcome, distortion), 2);
     let body = vstack(&[top, bottom, figures], GAP, WHITE);
     let hemi = match prepared.hemi {
