@@ -1,7 +1,6 @@
 //! Combinatorics of a triangle mesh: edges, face adjacency, boundary loops.
 
 use crate::MeshError;
-use std::collections::HashMap;
 
 /// The combinatorial structure of a manifold, consistently oriented triangle mesh.
 ///
@@ -26,7 +25,7 @@ impl Topology {
         let (edges, face_edges, edge_faces) = collect_edges(num_vertices, faces)?;
         check_vertices_used(num_vertices, faces)?;
         check_vertex_fans(num_vertices, faces, &face_edges, &edge_faces)?;
-        let boundary_loops = trace_boundary_loops(faces, &edges, &face_edges, &edge_faces);
+        let boundary_loops = trace_boundary_loops(faces, &face_edges, &edge_faces, num_vertices);
         Ok(Self {
             edges,
             face_edges,
@@ -193,38 +192,38 @@ fn check_vertex_fans(
 
 fn trace_boundary_loops(
     faces: &[[usize; 3]],
-    edges: &[[usize; 2]],
     face_edges: &[[usize; 3]],
     edge_faces: &[[Option<usize>; 2]],
+    num_vertices: usize,
 ) -> Vec<Vec<usize>> {
     // Each boundary edge, directed as its one face traverses it; manifold vertices have at
-    // most one outgoing boundary edge, so `next` is a function.
-    let mut next: HashMap<usize, usize> = HashMap::new();
+    // most one outgoing boundary edge, so `next` is a function (a table by vertex: hashing
+    // them was most of the cost on a large mesh).
+    let mut next = vec![usize::MAX; num_vertices];
     let mut starts = Vec::new();
     for (f, sides) in face_edges.iter().enumerate() {
         for (k, &e) in sides.iter().enumerate() {
             if edge_faces[e].iter().any(Option::is_none) {
-                let (a, b) = (faces[f][k], faces[f][(k + 1) % 3]);
-                debug_assert!(edges[e].contains(&a) && edges[e].contains(&b));
-                next.insert(a, b);
+                let a = faces[f][k];
+                next[a] = faces[f][(k + 1) % 3];
                 starts.push(a);
             }
         }
     }
     starts.sort_unstable();
-    let mut visited = std::collections::HashSet::new();
+    let mut visited = vec![false; num_vertices];
     let mut loops = Vec::new();
     for start in starts {
-        if visited.contains(&start) {
+        if visited[start] {
             continue;
         }
         let mut boundary_loop = vec![start];
-        visited.insert(start);
-        let mut v = next[&start];
+        visited[start] = true;
+        let mut v = next[start];
         while v != start {
             boundary_loop.push(v);
-            visited.insert(v);
-            v = next[&v];
+            visited[v] = true;
+            v = next[v];
         }
         loops.push(boundary_loop);
     }
@@ -307,6 +306,27 @@ mod tests {
         let faces = vec![[0, 1, 2], [0, 3, 4]];
         assert_eq!(
             Topology::new(5, &faces).unwrap_err(),
+            MeshError::NonManifoldVertex(0)
+        );
+    }
+
+    #[test]
+    fn the_pinched_vertex_reported_is_the_first_met_outside_its_fan() {
+        // Vertex 0 is pinched between faces 0 and 3, vertex 5 between faces 1 and 2: in face
+        // order, 5 leaves its first fan first.
+        let faces = vec![[0, 1, 2], [5, 6, 7], [5, 8, 9], [0, 3, 4]];
+        assert_eq!(
+            Topology::new(10, &faces).unwrap_err(),
+            MeshError::NonManifoldVertex(5)
+        );
+    }
+
+    #[test]
+    fn a_closed_fan_and_an_open_one_at_a_vertex_are_pinched() {
+        // The tetrahedron's vertex 0 also carries a loose triangle.
+        let faces = vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2], [0, 4, 5]];
+        assert_eq!(
+            Topology::new(6, &faces).unwrap_err(),
             MeshError::NonManifoldVertex(0)
         );
     }
