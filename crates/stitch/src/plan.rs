@@ -269,22 +269,56 @@ fn first_pinched(mesh: &TriMesh, stars: &[Vec<usize>], inside: &[bool]) -> Optio
 /// lookups outweigh a task's cost.
 const VERTICES_PER_TASK: usize = 1 << 12;
 
-/// Whether the faces of `star` (vertex `v`'s) flagged `inside` form more than one fan.
+/// Stars up to this many faces are tested for a pinch on the stack, each face a bit.
+const STACK_STAR: usize = 64;
+
+/// Whether the faces of `star` (vertex `v`'s) flagged `inside` form more than one fan. Every
+/// vertex is tested in every round of the plan, side by side: the test allocates nothing, as
+/// the threads would queue on the one heap.
 fn is_pinched(mesh: &TriMesh, star: &[usize], inside: &[bool], v: usize) -> bool {
-    if star.iter().filter(|&&t| inside[t]).count() < 2 {
+    let mut around = [[0; 2]; STACK_STAR];
+    let mut count = 0;
+    for &t in star.iter().filter(|&&t| inside[t]) {
+        if count == STACK_STAR {
+            let around: Vec<usize> = star.iter().copied().filter(|&t| inside[t]).collect();
+            return fans_at(mesh, &around, v).len() > 1;
+        }
+        around[count] = others_at(mesh, t, v);
+        count += 1;
+    }
+    if count < 2 {
         return false;
     }
-    let around: Vec<usize> = star.iter().copied().filter(|&t| inside[t]).collect();
-    fans_at(mesh, &around, v).len() > 1
+    // The fan of the first face, grown one face at a time; a pinch leaves faces out.
+    let (mut reached, mut frontier) = (1u64, 1u64);
+    while frontier != 0 {
+        let i = frontier.trailing_zeros() as usize;
+        frontier &= frontier - 1;
+        for (j, &side) in around[..count].iter().enumerate() {
+            if reached & (1 << j) == 0 && share_an_edge(around[i], side) {
+                reached |= 1 << j;
+                frontier |= 1 << j;
+            }
+        }
+    }
+    reached.count_ones() as usize != count
+}
+
+/// The other two corners of face `t`, which holds `v`, in the face's order after `v`.
+fn others_at(mesh: &TriMesh, t: usize, v: usize) -> [usize; 2] {
+    let f = mesh.faces()[t];
+    let k = f.iter().position(|&u| u == v).expect("the face holds v");
+    [f[(k + 1) % 3], f[(k + 2) % 3]]
+}
+
+/// Whether two faces at one vertex, given by [`others_at`], share an edge there.
+fn share_an_edge([a, b]: [usize; 2], [c, d]: [usize; 2]) -> bool {
+    a == d || b == c || a == c || b == d
 }
 
 /// The faces `around` (all containing `v`) split into fans: runs joined across edges at `v`.
 fn fans_at(mesh: &TriMesh, around: &[usize], v: usize) -> Vec<Vec<usize>> {
-    let others = |t: usize| {
-        let f = mesh.faces()[t];
-        let k = f.iter().position(|&u| u == v).expect("the face holds v");
-        [f[(k + 1) % 3], f[(k + 2) % 3]]
-    };
+    let others = |t: usize| others_at(mesh, t, v);
     let mut fan_of = vec![usize::MAX; around.len()];
     let mut fans: Vec<Vec<usize>> = Vec::new();
     for start in 0..around.len() {
@@ -297,10 +331,9 @@ fn fans_at(mesh: &TriMesh, around: &[usize], v: usize) -> Vec<Vec<usize>> {
         let mut members = Vec::new();
         while let Some(i) = stack.pop() {
             members.push(around[i]);
-            let [a, b] = others(around[i]);
+            let sides = others(around[i]);
             for j in 0..around.len() {
-                let [c, d] = others(around[j]);
-                if fan_of[j] == usize::MAX && (a == d || b == c || a == c || b == d) {
+                if fan_of[j] == usize::MAX && share_an_edge(sides, others(around[j])) {
                     fan_of[j] = id;
                     stack.push(j);
                 }
@@ -563,6 +596,43 @@ mod tests {
             .filter(|&t| mesh.faces()[t].contains(&u) || mesh.faces()[t].contains(&w))
             .collect();
         assert_eq!(pinched(&mesh, &faces), Some(id(2, 2)));
+    }
+
+    /// A wheel of `n` triangles around vertex 0 (rim vertices 1..=n).
+    fn wheel(n: usize) -> TriMesh {
+        let mut positions = vec![[0.0; 3]];
+        positions.extend((0..n).map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            [a.cos(), a.sin(), 0.0]
+        }));
+        let faces = (0..n).map(|k| [0, 1 + k, 1 + (k + 1) % n]).collect();
+        TriMesh::new(positions, faces).unwrap()
+    }
+
+    #[test]
+    fn one_run_of_a_star_is_one_fan_and_two_runs_are_pinched_at_any_star_size() {
+        // 12 faces are tested on the stack, 80 past its room: both ways must agree.
+        for n in [12, 80] {
+            let mesh = wheel(n);
+            let stars = vertex_stars(&mesh);
+            let flags = |faces: &[usize]| {
+                let mut inside = vec![false; n];
+                for &t in faces {
+                    inside[t] = true;
+                }
+                inside
+            };
+            let run: Vec<usize> = (2..n - 1).collect();
+            let all: Vec<usize> = (0..n).collect();
+            let two_runs: Vec<usize> = (0..n).filter(|&t| t % (n / 2) != 0).collect();
+            assert!(!is_pinched(&mesh, &stars[0], &flags(&run), 0), "n = {n}");
+            assert!(!is_pinched(&mesh, &stars[0], &flags(&all), 0), "n = {n}");
+            assert!(
+                is_pinched(&mesh, &stars[0], &flags(&two_runs), 0),
+                "n = {n}"
+            );
+            assert!(!is_pinched(&mesh, &stars[0], &flags(&[3]), 0), "n = {n}");
+        }
     }
 
     #[test]
