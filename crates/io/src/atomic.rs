@@ -51,8 +51,11 @@ pub(crate) fn write_atomic_with(
         .map_err(|e| fail("cannot write the temporary file", e))?;
     drop(buffered);
     // A staged output is flushed with the rest of its set when the set is committed
-    // (`OutputSet::commit`, all files side by side), so its writer need not wait on the disk.
-    if !crate::output_set::is_staged(path) {
+    // (`OutputSet::commit`, all files side by side), so its writer need not wait on the disk;
+    // its writes are started now, to be done or under way by then.
+    if crate::output_set::is_staged(path) {
+        start_writeback(tmp.as_file());
+    } else {
         tmp.as_file()
             .sync_all()
             .map_err(|e| fail("cannot flush the temporary file to disk", e))?;
@@ -61,6 +64,24 @@ pub(crate) fn write_atomic_with(
     tmp.persist(path)
         .map_err(|e| fail("cannot move the finished file into place", e.error))?;
     Ok(())
+}
+
+/// Starts the disk writes of `file`'s data without waiting for them (Linux). Only a head
+/// start: at 160k vertices the set's flush at commit waited 0.05-0.07 s on 113 MB that the
+/// disk could have been writing while the other outputs were drawn. Its outcome is not
+/// checked, as the flush at commit is what makes the data durable and reports failures.
+fn start_writeback(file: &std::fs::File) {
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::fd::AsRawFd;
+        // SAFETY: `file` is open for the call's duration; the call only schedules writes of
+        // its dirty pages and touches no memory of ours.
+        unsafe {
+            libc::sync_file_range(file.as_raw_fd(), 0, 0, libc::SYNC_FILE_RANGE_WRITE);
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = file;
 }
 
 fn temp_builder(prefix: &std::ffi::OsStr) -> tempfile::Builder<'_, 'static> {
