@@ -9,10 +9,10 @@ use crate::summary::{peak_resident_mb, Stage, StageClock};
 use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{
-    check_curves, check_targets, cut_to_disk, flatten_to_disk, patch_of_faces, target_positions,
+    check_curves, check_targets, disk_faces, flatten_to_disk, patch_of_faces, target_positions,
     Curve, FundusTracer, LandmarkError, Patch,
 };
-use bhf_mesh::{TriMesh, C64};
+use bhf_mesh::{reindexed, TriMesh, C64};
 use bhf_stitch::{plan, Plan, Subproblem, Unit};
 use rstar::primitives::GeomWithData;
 use rstar::RTree;
@@ -122,7 +122,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         }
     }
     let positions = positions_of(inputs, flattened).expect("checked");
-    let patch = cut(&positions, inputs)
+    let (patch, dropped) = cut(&positions, inputs)
         .with_context(|| format!("{}: cannot cut the surface to a disk", inputs.surface))?;
     clock.lap("cut");
     let anchors = inputs
@@ -147,9 +147,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
             let clock = Instant::now();
             let sulc: Vec<f64> = patch.original.iter().map(|&v| inputs.sulc[v]).collect();
             let curves = checked_curves(inputs, &patch, &sulc);
-            let trace_seconds = clock.elapsed().as_secs_f64();
-            let dropped = dropped_vertices(&positions, &patch.original);
-            (sulc, curves, trace_seconds, dropped)
+            (sulc, curves, clock.elapsed().as_secs_f64())
         },
     );
     let flat = flat.with_context(|| format!("{}: cannot flatten", inputs.surface))?;
@@ -162,7 +160,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         flat.repair.bad_faces
     );
     clock.lap("flatten");
-    let (sulc, curves, trace_seconds, dropped) = beside;
+    let (sulc, curves, trace_seconds) = beside;
     let curves = curves?;
     clock.stages.push(Stage {
         name: "trace".into(),
@@ -285,7 +283,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
 }
 
 /// Each vertex of `positions` not in `kept`, with the index in `kept` of the kept vertex
-/// nearest to it.
+/// nearest to it. `kept` lists the patch's vertices in its order ([`Patch::original`]).
 fn dropped_vertices(positions: &[[f64; 3]], kept: &[usize]) -> Vec<[usize; 2]> {
     let mut is_kept = vec![false; positions.len()];
     for &v in kept {
@@ -305,25 +303,32 @@ fn dropped_vertices(positions: &[[f64; 3]], kept: &[usize]) -> Vec<[usize; 2]> {
 
 /// The disk: cut on the input surface (where the medial wall and the slivers the cut would
 /// leave are defined), then the subdivided triangles of the faces it keeps.
-fn cut(positions: &[[f64; 3]], inputs: &Inputs) -> Result<Patch, LandmarkError> {
+fn cut(positions: &[[f64; 3]], inputs: &Inputs) -> Result<(Patch, Vec<[usize; 2]>), LandmarkError> {
     let count = inputs.subdivision.original_count();
-    let coarse = cut_to_disk(
-        &positions[..count],
-        &inputs.input_triangles,
-        &inputs.medial_wall,
-    )?;
-    if inputs.subdivision.steps() == 0 {
-        return Ok(coarse);
-    }
-    let children = 4usize.pow(inputs.subdivision.steps() as u32);
-    let kept: Vec<usize> = coarse
-        .faces
-        .iter()
-        .flat_map(|&t| t * children..(t + 1) * children)
-        .collect();
-    let mut patch = patch_of_faces(positions, &inputs.triangles, &kept)?;
-    patch.trimmed = coarse.trimmed;
-    Ok(patch)
+    let (coarse, trimmed) = disk_faces(&inputs.input_triangles, &inputs.medial_wall, count);
+    let (triangles, kept) = match inputs.subdivision.steps() {
+        0 => (&inputs.input_triangles, coarse),
+        steps => {
+            let children = 4usize.pow(steps as u32);
+            let kept = coarse
+                .iter()
+                .flat_map(|&t| t * children..(t + 1) * children)
+                .collect();
+            (&inputs.triangles, kept)
+        }
+    };
+    // The vertices cut away are matched to their nearest kept ones while the patch's mesh is
+    // built: its topology is one long task that leaves the other threads idle.
+    let (patch, dropped) = rayon::join(
+        || patch_of_faces(positions, triangles, &kept),
+        || {
+            let (_, original) = reindexed(triangles, &kept, positions.len());
+            dropped_vertices(positions, &original)
+        },
+    );
+    let mut patch = patch?;
+    patch.trimmed = trimmed;
+    Ok((patch, dropped))
 }
 
 /// The positions of `kind` on every surface vertex, if the inputs give that surface

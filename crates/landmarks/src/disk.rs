@@ -47,6 +47,20 @@ pub fn cut_to_disk(
     faces: &[[usize; 3]],
     remove: &[bool],
 ) -> Result<Patch, LandmarkError> {
+    let (kept, trimmed) = disk_faces(faces, remove, positions.len());
+    let mut patch = patch_of_faces(positions, faces, &kept)?;
+    patch.trimmed = trimmed;
+    Ok(patch)
+}
+
+/// The faces [`cut_to_disk`] keeps (indices into `faces`, in their order) and what it trims,
+/// before the patch is built or checked: what the disk will hold is known while its mesh is
+/// made. `num_vertices`: the vertex count of `faces` (and of `remove`'s flags).
+pub fn disk_faces(
+    faces: &[[usize; 3]],
+    remove: &[bool],
+    num_vertices: usize,
+) -> (Vec<usize>, Trimmed) {
     let remove = largest_masked_region(faces, remove);
     // The faces left, as ids into `faces` and as their vertices (what the tests read).
     let mut ids: Vec<usize> = (0..faces.len())
@@ -55,11 +69,11 @@ pub fn cut_to_disk(
     let mut kept: Vec<[usize; 3]> = ids.iter().map(|&t| faces[t]).collect();
     let mut trimmed = Trimmed::default();
     loop {
-        let largest = largest_component(&kept, positions.len());
+        let largest = largest_component(&kept, num_vertices);
         trimmed.component_faces += retain_faces(&mut ids, &mut kept, |t| largest[t]);
         // One count of the edges serves every test of this round.
         let counts = EdgeCounts::new(&kept);
-        let pinched = pinched_vertices(&counts, positions.len());
+        let pinched = pinched_vertices(&counts, num_vertices);
         if pinched.iter().any(|&p| p) {
             let at_pinch: Vec<bool> = kept.iter().map(|f| f.iter().any(|&v| pinched[v])).collect();
             trimmed.pinch_faces += retain_faces(&mut ids, &mut kept, |t| !at_pinch[t]);
@@ -81,10 +95,7 @@ pub fn cut_to_disk(
         }
         *count += retain_faces(&mut ids, &mut kept, |t| !is_cut[t]);
     }
-    let kept = ids;
-    let mut patch = patch_of_faces(positions, faces, &kept)?;
-    patch.trimmed = trimmed;
-    Ok(patch)
+    (ids, trimmed)
 }
 
 /// The patch made of the faces `kept` (indices into `faces`), checked to be a disk (one

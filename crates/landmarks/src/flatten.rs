@@ -102,10 +102,12 @@ pub fn flatten_to_disk(
     }
     // The linear Beltrami solver with μ = 0 is the cotangent-weight harmonic one: one
     // factorization serves the Green's function and every placement of the boundary. Its
-    // setup needs neither the centre nor the neighbour lists, which are found meanwhile.
+    // setup needs neither the centre nor the neighbour lists, which are found meanwhile:
+    // first on this thread, the solver's setup left to another. A thread that comes free
+    // then takes the oldest task left, and the oldest should be the factorization's largest
+    // (one half of a large block, tenths of a second), not this search.
     let conformal = vec![C64::new(0.0, 0.0); mesh.num_faces()];
-    let (solver, (centre, neighbours)) = rayon::join(
-        || LinearBeltramiSolver::new(mesh, &conformal, &fixed),
+    let ((centre, neighbours), solver) = rayon::join(
         || {
             let neighbours = vertex_neighbours(mesh);
             let centre = anchors.map_or_else(
@@ -114,6 +116,7 @@ pub fn flatten_to_disk(
             );
             (centre, neighbours)
         },
+        || LinearBeltramiSolver::new(mesh, &conformal, &fixed),
     );
     let solver = solver?;
     let mut repair = FlatteningRepair::default();

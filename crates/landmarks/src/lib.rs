@@ -17,7 +17,7 @@ mod matching;
 mod targets;
 
 pub use curves::{check_curves, target_positions, trace_curve, Curve, FundusTracer};
-pub use disk::{cut_to_disk, patch_of_faces, Patch, Trimmed, PENINSULA_FRACTION};
+pub use disk::{cut_to_disk, disk_faces, patch_of_faces, Patch, Trimmed, PENINSULA_FRACTION};
 pub use error::LandmarkError;
 pub use flatten::{
     flatten_to_disk, Flattening, FlatteningRepair, FLATTENING_MAX_ABS_MU, MIN_JACOBIAN_RATIO,

@@ -321,11 +321,12 @@ impl DirichletPattern {
             csc.indices().to_vec(),
         );
         // The ordering and the slot lookups are independent: on a large graph each is a
-        // sizeable share of the setup.
+        // sizeable share of the setup. The lookups go first on this thread, so that the
+        // ordering's halves are the tasks another thread finds when it comes free.
         let stored = matrix.compute_nnz();
-        let (ordering, (plus, minus)) = rayon::join(
-            || ordering(matrix, split_min),
+        let ((plus, minus), ordering) = rayon::join(
             || slots(&csc, edges, &free_index),
+            || ordering(matrix, split_min),
         );
         Ok(Self {
             free_index,
