@@ -76,24 +76,35 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
     for path in hashed {
         read_bytes(path, &mut digest)?;
     }
-    let (surfaces, (wall, sulc)) = rayon::join(
+    // The white surface's subdivision needs only its triangles: it is made while the other
+    // files are parsed (its errors are still reported after theirs).
+    let (white, (surfaces, (wall, sulc))) = rayon::join(
         || {
-            std::iter::once(Some(&files.white))
-                .chain(others.map(Option::as_ref))
-                .collect::<Vec<_>>()
-                .into_par_iter()
-                .map(|p| p.map(|p| bhf_io::read_surface(p)))
-                .collect::<Vec<_>>()
+            bhf_io::read_surface(&files.white).map(|white| {
+                let subdivided =
+                    subdivided(job, &files.white, white.points.len(), &white.triangles);
+                (white, subdivided)
+            })
         },
         || {
             rayon::join(
-                || read_medial_wall(&files.medial_wall),
-                || first_array(&files.sulc),
+                || {
+                    others
+                        .par_iter()
+                        .map(|p| p.as_ref().map(|p| bhf_io::read_surface(p)))
+                        .collect::<Vec<_>>()
+                },
+                || {
+                    rayon::join(
+                        || read_medial_wall(&files.medial_wall),
+                        || first_array(&files.sulc),
+                    )
+                },
             )
         },
     );
     let mut surfaces = surfaces.into_iter();
-    let white = surfaces.next().flatten().expect("white is always read")?;
+    let (white, subdivided) = white?;
     let count = white.points.len();
     let mut other = |path: &Option<std::path::PathBuf>| -> Result<_> {
         let parsed = surfaces.next().flatten();
@@ -118,25 +129,8 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
         );
     }
     let (curves, anchors) = curves(job, files.hemi, sphere.as_deref(), count, &mut digest)?;
-    let input_triangles = white.triangles.clone();
-    let triangles = if job.mirror {
-        reversed(white.triangles)
-    } else {
-        white.triangles
-    };
-    let faces = 4usize
-        .checked_pow(job.subdivide as u32)
-        .and_then(|k| k.checked_mul(triangles.len()))
-        .filter(|&f| f <= MAX_FACES);
-    anyhow::ensure!(
-        faces.is_some(),
-        "{}: subdivide = {} would make more than {MAX_FACES} triangles from its {}",
-        shown(&files.white),
-        job.subdivide,
-        triangles.len()
-    );
-    let (subdivision, triangles) = Subdivision::new(job.subdivide, count, triangles)
-        .with_context(|| format!("{}: cannot subdivide", shown(&files.white)))?;
+    let input_triangles = white.triangles;
+    let (subdivision, triangles) = subdivided?;
     let curves = curves
         .into_iter()
         .map(|c| {
@@ -184,6 +178,34 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
         surface: shown(&files.white),
         digest: digest.finalize().into(),
     })
+}
+
+/// The subdivision `job` asks for of the white surface's `triangles` over `count` vertices
+/// (read from `white`), mirrored if the job is, and the triangles it makes.
+fn subdivided(
+    job: &CortexJob,
+    white: &Path,
+    count: usize,
+    triangles: &[[usize; 3]],
+) -> Result<(Subdivision, Vec<[usize; 3]>)> {
+    let faces = 4usize
+        .checked_pow(job.subdivide as u32)
+        .and_then(|k| k.checked_mul(triangles.len()))
+        .filter(|&f| f <= MAX_FACES);
+    anyhow::ensure!(
+        faces.is_some(),
+        "{}: subdivide = {} would make more than {MAX_FACES} triangles from its {}",
+        shown(white),
+        job.subdivide,
+        triangles.len()
+    );
+    let triangles = if job.mirror {
+        reversed(triangles.to_vec())
+    } else {
+        triangles.to_vec()
+    };
+    Subdivision::new(job.subdivide, count, triangles)
+        .with_context(|| format!("{}: cannot subdivide", shown(white)))
 }
 
 /// x → −x: a right hemisphere seen as a left one.

@@ -10,6 +10,7 @@ use crate::qa::{flat_figure, qa_figure};
 use anyhow::{Context, Result};
 use bhf_io::{DataArray, MeshData, OutputSet, StringArray};
 use bhf_mesh::{differentials, Differential, TriMesh, C64};
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// The files [`write_outputs`] writes into the output folder, the summary last.
@@ -182,11 +183,17 @@ impl Fields {
                 landmark[v] = c as i32;
             }
         }
+        // A value per face for each of the 300,000 faces of a native-resolution map: split
+        // between threads, as everything after them waits on them.
+        let (abs_mu, log_area) = rayon::join(
+            || d.par_iter().map(|x| x.mu().norm()).collect(),
+            || log_area_ratios(d, areas),
+        );
         Fields {
             subproblem,
             landmark,
-            abs_mu: d.iter().map(|x| x.mu().norm()).collect(),
-            log_area: log_area_ratios(d, areas),
+            abs_mu,
+            log_area,
         }
     }
 
@@ -234,7 +241,8 @@ impl Fields {
 fn log_area_ratios(d: &[Differential], areas: &[f64]) -> Vec<f64> {
     let source: f64 = areas.iter().sum();
     let image: f64 = areas.iter().zip(d).map(|(a, x)| a * x.jacobian()).sum();
-    d.iter()
+    // The sums above stay serial: their rounding must not depend on the thread count.
+    d.par_iter()
         .map(|x| (x.jacobian() * source / image).ln())
         .collect()
 }
