@@ -71,18 +71,26 @@ pub fn qa_figure(
 ) -> Image {
     let page = Page::new(prepared, mesh, outcome);
     // Each panel draws every face of the surface on its own: drawn side by side, the page
-    // takes about as long as the other outputs together instead of twice as long.
-    let panels: Vec<Image> = (0..6)
+    // takes about as long as the other outputs together instead of twice as long. The 3D
+    // views take longest (at 160k vertices 0.07 s each, the flat maps 0.04-0.05 s, the
+    // before-and-after plot 0.01 s), so they start first and the short ones fill in.
+    let mut panels: Vec<(usize, Image)> = [4, 5, 0, 1, 2, 3]
         .into_par_iter()
-        .map(|k| match k {
-            0 => page.sulc_panel(),
-            1 => page.mu_panel(abs_mu),
-            2 => page.area_panel(log_area),
-            3 => page.before_after_panel(),
-            4 => page.brain_panel(true),
-            _ => page.brain_panel(false),
+        .with_max_len(1)
+        .map(|k| {
+            let panel = match k {
+                0 => page.sulc_panel(),
+                1 => page.mu_panel(abs_mu),
+                2 => page.area_panel(log_area),
+                3 => page.before_after_panel(),
+                4 => page.brain_panel(true),
+                _ => page.brain_panel(false),
+            };
+            (k, panel)
         })
         .collect();
+    panels.sort_unstable_by_key(|&(k, _)| k);
+    let panels: Vec<Image> = panels.into_iter().map(|(_, panel)| panel).collect();
     let top = hstack(&panels[..3], GAP, WHITE);
     let bottom = hstack(&panels[3..], GAP, WHITE);
     let figures = text_block(&key_figures(prepared, outcome, distortion), 2);
