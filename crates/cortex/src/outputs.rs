@@ -54,9 +54,12 @@ pub fn write_outputs(
     // page takes about as long as all the rest).
     let (files, page) = rayon::join(
         || -> Result<()> {
-            write_mesh_files(&paths, prepared, map, &d, &fields)?;
-            bhf_io::write_atomic(&paths.flat_png, &flat_figure(prepared, map).to_png())?;
-            Ok(())
+            let (meshes, figure) = rayon::join(
+                || write_mesh_files(&paths, prepared, map, &d, &fields),
+                || bhf_io::write_atomic(&paths.flat_png, &flat_figure(prepared, map).to_png()),
+            );
+            meshes?;
+            Ok(figure?)
         },
         || -> Result<()> {
             let qa = qa_figure(
