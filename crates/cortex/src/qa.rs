@@ -70,29 +70,21 @@ pub fn qa_figure(
     log_area: &[f64],
 ) -> Image {
     let page = Page::new(prepared, mesh, outcome);
-    // Each panel draws every face of the surface on its own: drawn side by side, the page
-    // takes about as long as the other outputs together instead of twice as long. The 3D
-    // views take longest (at 160k vertices 0.07 s each, the flat maps 0.04-0.05 s, the
-    // before-and-after plot 0.01 s), so they start first and the short ones fill in.
-    let mut panels: Vec<(usize, Image)> = [4, 5, 0, 1, 2, 3]
-        .into_par_iter()
-        .with_max_len(1)
-        .map(|k| {
-            let panel = match k {
-                0 => page.sulc_panel(),
-                1 => page.mu_panel(abs_mu),
-                2 => page.area_panel(log_area),
-                3 => page.before_after_panel(),
-                4 => page.brain_panel(true),
-                _ => page.brain_panel(false),
-            };
-            (k, panel)
-        })
-        .collect();
-    panels.sort_unstable_by_key(|&(k, _)| k);
-    let panels: Vec<Image> = panels.into_iter().map(|(_, panel)| panel).collect();
-    let top = hstack(&panels[..3], GAP, WHITE);
-    let bottom = hstack(&panels[3..], GAP, WHITE);
+    // Each panel draws every face of the surface on its own: drawn side by side, a row at a
+    // time (a page's panels all held at once raised the peak by 15 MB at 10k vertices), the
+    // page takes about as long as the other outputs together instead of twice as long.
+    let row = |panels: [&(dyn Fn() -> Image + Sync); 3]| {
+        let drawn: Vec<Image> = panels.into_par_iter().map(|draw| draw()).collect();
+        hstack(&drawn, GAP, WHITE)
+    };
+    let top = row([&|| page.sulc_panel(), &|| page.mu_panel(abs_mu), &|| {
+        page.area_panel(log_area)
+    }]);
+    let bottom = row([
+        &|| page.before_after_panel(),
+        &|| page.brain_panel(true),
+        &|| page.brain_panel(false),
+    ]);
     let figures = text_block(&key_figures(prepared, outcome, distortion), 2);
     let body = vstack(&[top, bottom, figures], GAP, WHITE);
     let hemi = match prepared.hemi {
