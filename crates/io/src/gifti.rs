@@ -525,12 +525,15 @@ impl Header {
                 "{what} is ExternalFileBinary but names no ExternalFileName"
             ));
         }
+        // The GIFTI standard's words, and the NIfTI-style ones that older nibabel releases
+        // and pycortex write (nibabel reads both).
         let big_endian = match lookup(attrs, "Endian").map(str::trim) {
-            None | Some("LittleEndian") => false,
-            Some("BigEndian") => true,
+            None | Some("LittleEndian" | "GIFTI_ENDIAN_LITTLE") => false,
+            Some("BigEndian" | "GIFTI_ENDIAN_BIG") => true,
             Some(other) => {
                 return Err(format!(
-                    "{what} has Endian {other}; expected LittleEndian or BigEndian"
+                    "{what} has Endian {other}; expected LittleEndian or BigEndian \
+                     (or GIFTI_ENDIAN_LITTLE, GIFTI_ENDIAN_BIG)"
                 ))
             }
         };

@@ -343,6 +343,42 @@ fn external_files_and_nifti_style_encoding_names_read_the_same_values() {
     assert!(err.contains("data.bin has 20 bytes, too few"), "{err}");
 }
 
+/// Older nibabel releases and pycortex write the NIfTI-style byte-order words: both orders
+/// read as the standard's words do.
+#[test]
+fn nifti_style_endian_words_read_like_the_standard_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let values: Vec<f64> = (0..6).map(|k| 0.75 * k as f64 - 2.0).collect();
+    for (big_endian, word) in [(false, "GIFTI_ENDIAN_LITTLE"), (true, "GIFTI_ENDIAN_BIG")] {
+        let standard = if big_endian {
+            "BigEndian"
+        } else {
+            "LittleEndian"
+        };
+        let xml = Array::new(
+            "NIFTI_INTENT_SHAPE",
+            "NIFTI_TYPE_FLOAT32",
+            &[3, 2],
+            values.clone(),
+        )
+        .encoded(Enc::GzipBase64, big_endian, false)
+        .xml();
+        assert!(xml.contains(standard));
+        let renamed = xml.replace(
+            &format!("Endian=\"{standard}\""),
+            &format!("Endian=\"{word}\""),
+        );
+        let name = format!("{word}.func.gii");
+        let path = write(dir.path(), &name, document(&[renamed], "").as_bytes());
+        let read = read_vertex_data(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            (read[0].components, &read[0].values),
+            (2, &values),
+            "{name}"
+        );
+    }
+}
+
 /// nibabel writes ASCII ColumnMajorOrder arrays one row per tuple and reads them so: the same
 /// triangles here.
 #[test]
