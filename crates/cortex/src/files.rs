@@ -13,7 +13,8 @@ pub struct Files {
     pub pial: Option<PathBuf>,
     pub inflated: Option<PathBuf>,
     pub sphere: Option<PathBuf>,
-    pub sulc: PathBuf,
+    /// Sulcal depth; without it, computed from the inflated surface.
+    pub sulc: Option<PathBuf>,
     pub medial_wall: MedialWall,
     pub hemi: Option<Hemi>,
 }
@@ -55,7 +56,7 @@ pub fn files(job: &CortexJob) -> Result<Files> {
         pial: job.pial.clone(),
         inflated: job.inflated.clone(),
         sphere: job.sphere.clone(),
-        sulc: need("sulc", &job.sulc)?,
+        sulc: job.sulc.clone(),
         medial_wall: job
             .medial_wall
             .clone()
@@ -79,7 +80,7 @@ fn of_subject(subject: &Subject) -> Result<Files> {
                     pial: g.pial.clone(),
                     inflated: g.inflated.clone(),
                     sphere: g.sphere.clone(),
-                    sulc: g.sulc.clone(),
+                    sulc: Some(g.sulc.clone()),
                     medial_wall: MedialWall::Mask(g.medial_wall.clone()),
                     hemi: None,
                 })
@@ -91,7 +92,7 @@ fn of_subject(subject: &Subject) -> Result<Files> {
     }
 }
 
-/// A FreeSurfer subject: `surf/?h.white` and `?h.sulc`; `?h.pial`, `?h.inflated`,
+/// A FreeSurfer subject: `surf/?h.white` and `?h.sulc` (or `?h.inflated`); `?h.pial`, `?h.inflated`,
 /// `?h.sphere.reg` (else `?h.sphere`) when there; the medial wall outside
 /// `label/?h.cortex.label`, else where `surf/?h.thickness` is 0.
 fn freesurfer(dir: &Path, hemi: Hemi) -> Result<Files> {
@@ -121,7 +122,10 @@ fn freesurfer(dir: &Path, hemi: Hemi) -> Result<Files> {
         pial: optional(surf("pial")),
         inflated: optional(surf("inflated")),
         sphere: optional(surf("sphere.reg")).or_else(|| optional(surf("sphere"))),
-        sulc: required(surf("sulc"))?,
+        sulc: match optional(surf("sulc")) {
+            None if surf("inflated").is_file() => None,
+            sulc => Some(sulc.map_or_else(|| required(surf("sulc")), Ok)?),
+        },
         medial_wall,
         hemi: Some(hemi),
     })

@@ -39,6 +39,9 @@ pub struct Inputs {
     pub hemi: Option<Hemi>,
     /// The white surface's path, as shown in messages.
     pub surface: String,
+    /// The pial and inflated surfaces' paths, as shown in messages, when given.
+    pub pial_file: Option<String>,
+    pub inflated_file: Option<String>,
     /// SHA-256 of the config text and of every input file's bytes, in a fixed order.
     pub digest: [u8; 32],
 }
@@ -68,11 +71,15 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
     // parsed side by side: on a native-resolution hemisphere each takes tens of ms.
     let others = [&files.pial, &files.inflated, &files.sphere];
     let wall_path = match &files.medial_wall {
-        MedialWall::Thickness(p) | MedialWall::Mask(p) | MedialWall::Cortex(p) => p,
+        MedialWall::Thickness(p)
+        | MedialWall::Mask(p)
+        | MedialWall::Cortex(p)
+        | MedialWall::Patch(p) => p,
     };
     let hashed = std::iter::once(&files.white)
         .chain(others.iter().filter_map(|p| p.as_ref()))
-        .chain([wall_path, &files.sulc]);
+        .chain([wall_path])
+        .chain(files.sulc.as_ref());
     for path in hashed {
         read_bytes(path, &mut digest)?;
     }
@@ -97,7 +104,7 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
                 || {
                     rayon::join(
                         || read_medial_wall(&files.medial_wall),
-                        || first_array(&files.sulc),
+                        || files.sulc.as_deref().map(first_array).transpose(),
                     )
                 },
             )
@@ -121,13 +128,21 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
     let inflated = other(&files.inflated)?;
     let sphere = other(&files.sphere)?;
     let medial_wall = wall_mask(&files.medial_wall, wall?, count)?;
-    let sulc = with_count(&files.sulc, sulc?, count)?;
-    if let Some(v) = sulc.iter().position(|s| !s.is_finite()) {
-        bail!(
-            "{}: the value at vertex {v} is not a number",
-            shown(&files.sulc)
-        );
-    }
+    let sulc = match (&files.sulc, sulc?) {
+        (Some(path), Some(values)) => {
+            let sulc = with_count(path, values, count)?;
+            if let Some(v) = sulc.iter().position(|s| !s.is_finite()) {
+                bail!("{}: the value at vertex {v} is not a number", shown(path));
+            }
+            sulc
+        }
+        _ => match &inflated {
+            Some(inflated) => crate::sulc::sulcal_depth(&white.points, inflated, &white.triangles),
+            None => bail!(
+                "the config needs `sulc`, or an `inflated` surface to compute the sulcal depth from"
+            ),
+        },
+    };
     let (curves, anchors) = curves(job, files.hemi, sphere.as_deref(), count, &mut digest)?;
     let input_triangles = white.triangles;
     let (subdivision, triangles) = subdivided?;
@@ -176,6 +191,8 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
         subdivision,
         hemi: files.hemi,
         surface: shown(&files.white),
+        pial_file: files.pial.as_deref().map(shown),
+        inflated_file: files.inflated.as_deref().map(shown),
         digest: digest.finalize().into(),
     })
 }
@@ -418,6 +435,8 @@ fn with_count(path: &Path, values: Vec<f64>, count: usize) -> Result<Vec<f64>> {
 enum WallData {
     Values(Vec<f64>),
     Label(Vec<usize>),
+    /// A patch's vertex count and triangles.
+    Patch(usize, Vec<[usize; 3]>),
 }
 
 fn read_medial_wall(wall: &MedialWall) -> Result<WallData> {
@@ -426,6 +445,10 @@ fn read_medial_wall(wall: &MedialWall) -> Result<WallData> {
             WallData::Values(first_array(path)?)
         }
         MedialWall::Cortex(path) => WallData::Label(bhf_io::read_label(path)?.vertices),
+        MedialWall::Patch(path) => {
+            let patch = bhf_io::read_surface(path)?;
+            WallData::Patch(patch.points.len(), patch.triangles)
+        }
     })
 }
 
@@ -452,6 +475,17 @@ fn wall_mask(wall: &MedialWall, data: WallData, count: usize) -> Result<Vec<bool
                 }
                 wall[v] = false;
             }
+            Ok(wall)
+        }
+        (MedialWall::Patch(path), WallData::Patch(vertices, triangles)) => {
+            if vertices != count {
+                bail!(
+                    "{}: the patch has {vertices} vertices, the surface {count}: a patch names the wall by the surface's vertex ids",
+                    shown(path)
+                );
+            }
+            let mut wall = vec![true; count];
+            triangles.iter().flatten().for_each(|&v| wall[v] = false);
             Ok(wall)
         }
         _ => unreachable!("read_medial_wall reads what the config names"),

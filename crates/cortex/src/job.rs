@@ -186,14 +186,17 @@ impl SurfaceKind {
     }
 }
 
-/// Where the medial wall is: thickness 0 in a per-vertex file, a non-zero mask, or every
-/// vertex outside a label of the cortex (FreeSurfer's `?h.cortex.label`).
+/// Where the medial wall is: thickness 0 in a per-vertex file, a non-zero mask, every vertex
+/// outside a label of the cortex (FreeSurfer's `?h.cortex.label`), or every vertex in no
+/// triangle of a cut patch of the same vertices (a flat map made with hand cuts, such as
+/// FreeSurfer's `?h.full.flat.patch.3d` written as a surface, or pycortex's `flat_?h.gii`).
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, rename_all = "lowercase")]
 pub enum MedialWall {
     Thickness(PathBuf),
     Mask(PathBuf),
     Cortex(PathBuf),
+    Patch(PathBuf),
 }
 
 /// Stitched subproblems, or one global landmark matching for comparison.

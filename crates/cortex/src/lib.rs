@@ -29,6 +29,7 @@ mod registration;
 mod resample;
 mod run;
 mod subdivision;
+mod sulc;
 mod summary;
 mod targets;
 mod work;

@@ -65,13 +65,33 @@ pub struct TrimmedFaces {
     pub peninsula_faces: usize,
 }
 
-/// What the flattening did beyond the harmonic-measure map.
+/// What the flattening did beyond the harmonic-measure map with cotangent weights (see
+/// `bhf_landmarks::FlatteningRepair`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FlatteningReport {
+    /// The cotangent map folded beyond local repair and the convex-combination map replaced it.
+    pub convex_fallback: bool,
+    pub mean_value_vertices: usize,
+    pub spread_vertices: usize,
     pub floored_boundary_vertices: usize,
     pub bad_faces: usize,
     pub rebuilds: usize,
     pub respaced_boundary_vertices: usize,
+}
+
+/// The file (or files) of the surface `kind`, as messages show it.
+fn surface_named(inputs: &Inputs, kind: SurfaceKind) -> String {
+    let or_white = |file: &Option<String>| file.clone().unwrap_or_else(|| inputs.surface.clone());
+    match kind {
+        SurfaceKind::White => inputs.surface.clone(),
+        SurfaceKind::Pial => or_white(&inputs.pial_file),
+        SurfaceKind::Inflated => or_white(&inputs.inflated_file),
+        SurfaceKind::Midthickness => format!(
+            "the mid-thickness of {} and {}",
+            inputs.surface,
+            or_white(&inputs.pial_file)
+        ),
+    }
 }
 
 /// A landmark curve on the patch and where each of its vertices goes.
@@ -122,8 +142,9 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         }
     }
     let positions = positions_of(inputs, flattened).expect("checked");
+    let named = surface_named(inputs, flattened);
     let (patch, dropped) = cut(&positions, inputs)
-        .with_context(|| format!("{}: cannot cut the surface to a disk", inputs.surface))?;
+        .with_context(|| format!("{named}: cannot cut the surface to a disk"))?;
     clock.lap("cut");
     let anchors = inputs
         .anchors
@@ -150,7 +171,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
             (sulc, curves, clock.elapsed().as_secs_f64())
         },
     );
-    let flat = flat.with_context(|| format!("{}: cannot flatten", inputs.surface))?;
+    let flat = flat.with_context(|| format!("{named}: cannot flatten"))?;
     tracing::info!(
         "flattened {} vertices ({}) onto the disk: mean |mu| {:.4}, max |mu| {:.3}, {} faces repaired",
         patch.mesh.num_vertices(),
@@ -268,6 +289,9 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         mirror: job.mirror,
         uv: flat.uv.iter().map(|z| [z.re, z.im]).collect(),
         flattening: FlatteningReport {
+            convex_fallback: flat.repair.convex_fallback,
+            mean_value_vertices: flat.repair.mean_value_vertices,
+            spread_vertices: flat.repair.spread_vertices,
             floored_boundary_vertices: flat.repair.floored_boundary_vertices,
             bad_faces: flat.repair.bad_faces,
             rebuilds: flat.repair.rebuilds,

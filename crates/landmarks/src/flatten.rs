@@ -16,6 +16,7 @@
 //! linear Beltrami solver under the same boundary values; where a boundary face cannot be
 //! mended so, the angles of the boundary vertices next to it are evened out.
 
+use crate::convex_flatten::convex_flattening;
 use crate::LandmarkError;
 use bhf_mesh::{
     beltrami_weights_around, cotan_weights, differentials, map_quality, Differential,
@@ -39,6 +40,14 @@ pub struct Flattening {
 /// What [`flatten_to_disk`] changed after the harmonic-measure map.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct FlatteningRepair {
+    /// The cotangent map could not be mended and the convex-combination map (one-to-one by
+    /// construction) replaced it; the counts below are then that map's.
+    pub convex_fallback: bool,
+    /// In the convex-combination map: vertices whose rows took mean-value weights (a
+    /// cotangent weight there was not positive), and vertices whose rows were blended toward
+    /// the plain mean of their neighbours around crushed faces.
+    pub mean_value_vertices: usize,
+    pub spread_vertices: usize,
     /// Boundary vertices whose Green's-function flux was not positive (negative cotangent
     /// weights) and got the floor share of the circle instead.
     pub floored_boundary_vertices: usize,
@@ -55,7 +64,7 @@ pub const FLATTENING_MAX_ABS_MU: f64 = 0.95;
 /// Faces whose Jacobian is below this fraction of the median are repaired.
 pub const MIN_JACOBIAN_RATIO: f64 = 1e-6;
 /// No boundary vertex gets less than this fraction of the mean share of the circle.
-const MIN_BOUNDARY_SHARE: f64 = 1e-2;
+pub(crate) const MIN_BOUNDARY_SHARE: f64 = 1e-2;
 /// A repaired face's `|μ|` is set to this before the rebuild.
 const REPAIRED_ABS_MU: f64 = 0.5;
 const REBUILDS_PER_ROUND: usize = 5;
@@ -159,15 +168,37 @@ pub fn flatten_to_disk(
         repair.respaced_boundary_vertices += respaced;
         uv = place(&angles);
     }
-    Err(LandmarkError::FlatteningDegenerate(
-        bad_faces(mesh, &uv).len(),
-    ))
+    // Folds or slivers that the local rebuilds cannot mend (clusters of them at a crease of
+    // a real mesh): the convex-combination map, which cannot fold.
+    let (mut uv, convex) = convex_flattening(mesh, boundary, &neighbours, centre)?;
+    if let Some([centre, axis]) = anchors {
+        normalize(&mut uv, centre, axis);
+    }
+    let left = bad_faces(mesh, &uv).len();
+    if left > 0 {
+        return Err(LandmarkError::FlatteningDegenerate(left));
+    }
+    let quality = map_quality(mesh, &uv);
+    Ok(Flattening {
+        uv,
+        centre,
+        quality,
+        repair: FlatteningRepair {
+            convex_fallback: true,
+            mean_value_vertices: convex.mean_value_vertices,
+            spread_vertices: convex.spread_vertices,
+            floored_boundary_vertices: convex.floored_boundary_vertices,
+            bad_faces: convex.bad_faces,
+            rebuilds: convex.rebuilds,
+            respaced_boundary_vertices: convex.respaced_boundary_vertices,
+        },
+    })
 }
 
 /// The disk's automorphism `z ↦ e^{iθ}(z − a)/(1 − ā z)`, `a = uv[centre]`, applied to every
 /// vertex, with θ putting `axis` on the positive real axis: `centre` goes exactly to 0 (the
 /// discrete harmonic map puts its pole only near 0), the boundary stays on the circle.
-fn normalize(uv: &mut [C64], centre: usize, axis: usize) {
+pub(crate) fn normalize(uv: &mut [C64], centre: usize, axis: usize) {
     let a = uv[centre];
     let mobius = |z: C64| (z - a) / (C64::new(1.0, 0.0) - a.conj() * z);
     uv.iter_mut().for_each(|z| *z = mobius(*z));
@@ -269,7 +300,7 @@ fn rebuild_region(
 }
 
 /// The vertices within `rings` edges of a vertex of `faces`, less those flagged `excluded`.
-fn around_faces(
+pub(crate) fn around_faces(
     mesh: &TriMesh,
     neighbours: &[Vec<usize>],
     faces: &[usize],
@@ -322,7 +353,7 @@ fn lowered(mu: C64) -> C64 {
 /// to the angle of the mean of their neighbours' values in `f` (kept between the angles of
 /// the vertices before and after them on the loop): where the boundary measure put a vertex
 /// out of step with the inside of the map, it follows the inside. Returns how many moved.
-fn respace_boundary(
+pub(crate) fn respace_boundary(
     mesh: &TriMesh,
     neighbours: &[Vec<usize>],
     boundary: &[usize],

@@ -9,6 +9,7 @@
 //!
 //! Depends on `bhf-mesh` only; the stitching stage calls it once per subproblem.
 
+mod convex_flatten;
 mod curves;
 mod disk;
 mod error;

@@ -23,6 +23,7 @@
 //! ```
 
 mod analytic;
+mod convex;
 mod dirichlet;
 mod error;
 mod frames;
@@ -37,6 +38,7 @@ mod subdivide;
 mod topology;
 
 pub use analytic::AnalyticMap;
+pub use convex::{convex_weights, ConvexMapSolver, ConvexWeights};
 pub use dirichlet::{DirichletError, DirichletPattern, DirichletSolver};
 pub use error::MeshError;
 pub use grid::grid;
