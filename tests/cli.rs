@@ -511,6 +511,38 @@ fn cortex_config(dir: &Path, edit: &[(&str, &str)]) -> PathBuf {
     path
 }
 
+/// A real individual subject (pycortex's S1, data/s1), its files as the package ships them:
+/// the cotangent map folds at its creases, the convex-combination map takes over, and the
+/// map keeps every promise, near-conformal against the white surface it flattens.
+#[test]
+fn a_real_subjects_white_surface_flattens_and_matches_without_folds() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(format!("{root}/configs/cortex_s1_lh.toml"))
+        .unwrap()
+        .replace("\"data/", &format!("\"{root}/data/"))
+        .replace(
+            "output_dir = \"out/cortex_s1_lh\"",
+            &format!("output_dir = \"{}\"", path_str(&dir.path().join("out"))),
+        );
+    let config = dir.path().join("s1.toml");
+    std::fs::write(&config, text).unwrap();
+    let s = bhf_ok(&["run", path_str(&config)]);
+    let repair = &s["flattening"]["repair"];
+    assert_eq!(repair["convex_fallback"], true, "{repair}");
+    assert!(repair["mean_value_vertices"].as_u64().unwrap() > 10_000, "{repair}");
+    assert_eq!(s["medial_wall_vertices"], 6433);
+    for part in [&s["flattening"], &s["map"]] {
+        let q = &part["distortion"]["white"];
+        assert_eq!(q["flipped_faces"], 0, "{q}");
+        assert!(q["min_jacobian_ratio"].as_f64().unwrap() >= 1e-6, "{q}");
+        assert!(q["max_abs_mu"].as_f64().unwrap() <= 0.95, "{q}");
+        assert!(q["mean_abs_mu"].as_f64().unwrap() <= 0.06, "{q}");
+    }
+    assert!(s["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
+    assert_eq!(s["curves"].as_array().unwrap().len(), 5);
+}
+
 #[test]
 fn the_main_job_matches_every_landmark_without_folding_in_both_modes() {
     let mut mean_abs_mu = Vec::new();

@@ -113,6 +113,7 @@ fn cortex_samples() -> Vec<CortexJob> {
     vec![
         with_wall(MedialWall::Mask("m".into())),
         with_wall(MedialWall::Cortex("c".into())),
+        with_wall(MedialWall::Patch("p".into())),
         base,
     ]
 }
