@@ -530,7 +530,10 @@ fn a_real_subjects_white_surface_flattens_and_matches_without_folds() {
     let s = bhf_ok(&["run", path_str(&config)]);
     let repair = &s["flattening"]["repair"];
     assert_eq!(repair["convex_fallback"], true, "{repair}");
-    assert!(repair["mean_value_vertices"].as_u64().unwrap() > 10_000, "{repair}");
+    assert!(
+        repair["mean_value_vertices"].as_u64().unwrap() > 10_000,
+        "{repair}"
+    );
     assert_eq!(s["medial_wall_vertices"], 6433);
     for part in [&s["flattening"], &s["map"]] {
         let q = &part["distortion"]["white"];
