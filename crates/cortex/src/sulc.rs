@@ -118,9 +118,12 @@ mod tests {
             .max_by(|&a, &b| depth[a].total_cmp(&depth[b]))
             .unwrap();
         assert_eq!(deepest, 4);
+        // The four equator vertices are alike (the dent is symmetric about them) and shallow.
         assert!(
-            depth[5] < 0.0,
-            "the opposite pole sits out of the mean: {depth:?}"
+            depth[..4]
+                .iter()
+                .all(|&d| (d - depth[0]).abs() < 1e-12 && d < 0.0),
+            "{depth:?}"
         );
         assert!(depth.iter().sum::<f64>().abs() < 1e-12);
         for (a, b) in depth.iter().zip(&same) {
