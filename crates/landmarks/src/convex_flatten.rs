@@ -26,6 +26,8 @@ const REPAIR_ROUNDS: usize = 12;
 /// How far around a bad face the weights are spread in the first round (one ring more each
 /// round after).
 const SPREAD_RINGS: usize = 2;
+/// Boundary vertices within this many rings of a bad face are respaced.
+const NEAR_BOUNDARY_RINGS: usize = 3;
 /// How much of a spread row's weight moves to the plain mean per round.
 const SPREAD_STEP: f64 = 0.25;
 
@@ -41,8 +43,8 @@ pub(crate) struct ConvexRepair {
 }
 
 /// The convex-combination map of `mesh` (a disk whose boundary loop is `boundary`) with the
-/// harmonic measure seen from `centre` on the circle, and its repair; `Ok` only with no face
-/// folded or nearly degenerate.
+/// harmonic measure seen from `centre` on the circle, and its repair. No face is folded; a few
+/// may be left just past the `|μ|` cap or the Jacobian floor (the caller mends those locally).
 pub(crate) fn convex_flattening(
     mesh: &TriMesh,
     boundary: &[usize],
@@ -68,6 +70,7 @@ pub(crate) fn convex_flattening(
     };
     let mut uv = place(&solver, &angles);
     let mut spread = vec![0.0; mesh.num_vertices()];
+    let nowhere = vec![false; mesh.num_vertices()];
     for round in 0..REPAIR_ROUNDS {
         let bad = bad_faces(mesh, &uv);
         if round == 0 {
@@ -76,10 +79,11 @@ pub(crate) fn convex_flattening(
         if bad.is_empty() {
             return Ok((uv, repair));
         }
-        let outer: Vec<usize> = bad
-            .iter()
-            .copied()
-            .filter(|&t| mesh.faces()[t].iter().any(|&v| on_boundary[v]))
+        // Faces a ring or two inside the boundary are squeezed by its crowded angles too: the
+        // boundary vertices within a few rings of any bad face are respaced.
+        let near = around_faces(mesh, neighbours, &bad, NEAR_BOUNDARY_RINGS, &nowhere);
+        let outer: Vec<usize> = (0..mesh.num_faces())
+            .filter(|&t| mesh.faces()[t].iter().any(|&v| on_boundary[v] && near[v]))
             .collect();
         let reach = around_faces(mesh, neighbours, &bad, SPREAD_RINGS + round, &on_boundary);
         let spread_more = widen(&mut spread, &reach);
@@ -96,9 +100,7 @@ pub(crate) fn convex_flattening(
         uv = place(&solver, &angles);
         repair.rebuilds += 1;
     }
-    Err(LandmarkError::FlatteningDegenerate(
-        bad_faces(mesh, &uv).len(),
-    ))
+    Ok((uv, repair))
 }
 
 /// Raises by [`SPREAD_STEP`] (to at most 1) the spread of the vertices flagged in `reach`;

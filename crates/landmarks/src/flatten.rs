@@ -71,6 +71,9 @@ const REBUILDS_PER_ROUND: usize = 5;
 /// A rebuild solves the vertices within this many edges of a bad face, the rest kept.
 const REPAIR_RINGS: usize = 8;
 const RESPACING_ROUNDS: usize = 10;
+/// Rounds of local rebuilds (each up to [`REBUILDS_PER_ROUND`]) of the faces the
+/// convex-combination map leaves just past the cap.
+const MENDS_AFTER_FALLBACK: usize = 4;
 /// Boundary vertices on either side of a bad face's that are respaced with it.
 const RESPACING_REACH: usize = 2;
 
@@ -170,9 +173,16 @@ pub fn flatten_to_disk(
     }
     // Folds or slivers that the local rebuilds cannot mend (clusters of them at a crease of
     // a real mesh): the convex-combination map, which cannot fold.
+    // The faces it leaves just past the cap, isolated, take the local rebuilds above.
     let (mut uv, convex) = convex_flattening(mesh, boundary, &neighbours, centre)?;
+    let mut rebuilds = convex.rebuilds;
     if let Some([centre, axis]) = anchors {
         normalize(&mut uv, centre, axis);
+    }
+    for _ in 0..MENDS_AFTER_FALLBACK {
+        if mend(&mut uv, &mut rebuilds)?.is_empty() {
+            break;
+        }
     }
     let left = bad_faces(mesh, &uv).len();
     if left > 0 {
@@ -189,7 +199,7 @@ pub fn flatten_to_disk(
             spread_vertices: convex.spread_vertices,
             floored_boundary_vertices: convex.floored_boundary_vertices,
             bad_faces: convex.bad_faces,
-            rebuilds: convex.rebuilds,
+            rebuilds,
             respaced_boundary_vertices: convex.respaced_boundary_vertices,
         },
     })
