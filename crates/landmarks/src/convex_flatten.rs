@@ -29,7 +29,7 @@ const SPREAD_RINGS: usize = 2;
 /// Boundary vertices within this many rings of a bad face are respaced.
 const NEAR_BOUNDARY_RINGS: usize = 3;
 /// How much of a spread row's weight moves to the plain mean per round.
-const SPREAD_STEP: f64 = 0.25;
+const SPREAD_STEP: f64 = 0.5;
 
 /// What the convex-combination map did.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

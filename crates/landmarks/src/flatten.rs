@@ -19,8 +19,8 @@
 use crate::convex_flatten::convex_flattening;
 use crate::LandmarkError;
 use bhf_mesh::{
-    beltrami_weights_around, cotan_weights, differentials, map_quality, Differential,
-    DirichletSolver, LinearBeltramiSolver, MapQuality, TriMesh, C64,
+    beltrami_weights_around, cotan_weights, count_flipped, differentials, map_quality,
+    Differential, DirichletSolver, LinearBeltramiSolver, MapQuality, TriMesh, C64,
 };
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -146,7 +146,15 @@ pub fn flatten_to_disk(
     let mend = |uv: &mut [C64], rebuilds: &mut usize| {
         rebuild_bad_faces(mesh, &neighbours, &on_boundary, uv, rebuilds)
     };
-    for _ in 0..RESPACING_ROUNDS {
+    // Folded faces come from negative cotangent weights (creases, obtuse slivers of a real
+    // mesh), in clusters that local rebuilds rarely mend: those go straight to the
+    // convex-combination map. Faces only nearly degenerate are mended here.
+    let rounds = if count_flipped(mesh, &uv) > 0 {
+        0
+    } else {
+        RESPACING_ROUNDS
+    };
+    for _ in 0..rounds {
         let bad = mend(&mut uv, &mut repair.rebuilds)?;
         if bad.is_empty() {
             if let Some([centre, axis]) = anchors {
@@ -171,9 +179,10 @@ pub fn flatten_to_disk(
         repair.respaced_boundary_vertices += respaced;
         uv = place(&angles);
     }
-    // Folds or slivers that the local rebuilds cannot mend (clusters of them at a crease of
-    // a real mesh): the convex-combination map, which cannot fold.
+    // Folds, or faces that the local rebuilds cannot mend: the convex-combination map, which
+    // cannot fold.
     // The faces it leaves just past the cap, isolated, take the local rebuilds above.
+    drop(solver);
     let (mut uv, convex) = convex_flattening(mesh, boundary, &neighbours, centre)?;
     let mut rebuilds = convex.rebuilds;
     if let Some([centre, axis]) = anchors {

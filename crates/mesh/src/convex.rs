@@ -133,15 +133,17 @@ impl ConvexMapSolver {
     }
 
     /// The solver of new `weights` on the same edges and fixed nodes: the ordering and the
-    /// symbolic analysis (most of a factorization's time at this size) are kept.
+    /// symbolic analysis (most of a factorization's time at this size) are kept, the old
+    /// factor freed before the new one is made (at 150,000 nodes each is hundreds of MB).
     pub fn reweighted(
-        &self,
+        self,
         edges: &[[usize; 2]],
         weights: &ConvexWeights,
         fixed: &[bool],
     ) -> Result<Self, DirichletError> {
-        let assembled = assemble(edges, weights, fixed)?;
-        Self::factored(assembled, self.symbolic.clone())
+        let Self { symbolic, lu, .. } = self;
+        drop(lu);
+        Self::factored(assemble(edges, weights, fixed)?, symbolic)
     }
 
     fn factored(assembled: Assembled, symbolic: SymbolicLu<usize>) -> Result<Self, DirichletError> {
