@@ -552,6 +552,60 @@ mod tests {
         eprintln!("{:?}\n{:?}", flat.quality, flat.repair);
     }
 
+    /// The defects of real meshes, made by code: a fin folded back on itself (a vertex pushed
+    /// past its neighbours, its star overlapping: obtuse angles, negative cotangent weights, a
+    /// folded cotangent map), a sliver next to it, and a vertex split three ways (valence 3).
+    fn defective_patch() -> TriMesh {
+        let square = grid(16);
+        let mut points = square.positions().to_vec();
+        let mut faces = square.faces().to_vec();
+        let side = 17;
+        let at = |i: usize, j: usize| j * side + i;
+        points[at(8, 8)][0] += 0.3;
+        points[at(8, 8)][2] += 0.02;
+        points[at(4, 11)][1] += 0.118;
+        // A vertex inside a face: three faces in its place, the new vertex of valence 3.
+        let t = faces
+            .iter()
+            .position(|f| f.contains(&at(12, 4)) && f.contains(&at(13, 4)))
+            .unwrap();
+        let [a, b, c] = faces[t];
+        let centre = points.len();
+        points.push([0, 1, 2].map(|k| (points[a][k] + points[b][k] + points[c][k]) / 3.0));
+        faces[t] = [a, b, centre];
+        faces.push([b, c, centre]);
+        faces.push([c, a, centre]);
+        let mesh = TriMesh::new(points, faces).unwrap();
+        let patch = crate::cut_to_disk(
+            mesh.positions(),
+            mesh.faces(),
+            &vec![false; mesh.num_vertices()],
+        )
+        .unwrap();
+        patch.mesh
+    }
+
+    #[test]
+    fn a_folded_fin_a_sliver_and_a_valence_3_vertex_flatten_without_folds() {
+        let mesh = defective_patch();
+        let flat = flatten_to_disk(&mesh, None).unwrap();
+        assert!(flat.repair.convex_fallback, "{:?}", flat.repair);
+        assert!(flat.repair.mean_value_vertices > 0, "{:?}", flat.repair);
+        assert_eq!(flat.quality.flipped_faces, 0);
+        assert_eq!(count_flipped(&mesh, &flat.uv), 0);
+        assert!(
+            flat.quality.max_abs_mu <= FLATTENING_MAX_ABS_MU,
+            "{:?}",
+            flat.quality
+        );
+        assert!(
+            flat.quality.min_jacobian_ratio >= MIN_JACOBIAN_RATIO,
+            "{:?}",
+            flat.quality
+        );
+        assert!(flat.uv.iter().all(|z| z.norm() <= 1.0 + 1e-12));
+    }
+
     #[test]
     fn the_conformal_map_of_a_disk_is_the_identity_up_to_discretization() {
         // A fine polar mesh of the unit disk: its own conformal map onto the disk, centred.
