@@ -167,7 +167,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         || {
             let clock = Instant::now();
             let sulc: Vec<f64> = patch.original.iter().map(|&v| inputs.sulc[v]).collect();
-            let curves = checked_curves(inputs, &patch, &sulc);
+            let curves = checked_curves(inputs, &patch, &sulc, flattened);
             (sulc, curves, clock.elapsed().as_secs_f64())
         },
     );
@@ -397,8 +397,13 @@ fn needed_key(kind: SurfaceKind) -> &'static str {
 }
 
 /// The input curves as patch vertex paths, checked.
-fn checked_curves(inputs: &Inputs, patch: &Patch, depth: &[f64]) -> Result<Vec<Curve>> {
-    let curves = curves_on_patch(inputs, patch, depth)?;
+fn checked_curves(
+    inputs: &Inputs,
+    patch: &Patch,
+    depth: &[f64],
+    flattened: SurfaceKind,
+) -> Result<Vec<Curve>> {
+    let curves = curves_on_patch(inputs, patch, depth, flattened)?;
     check_curves(&patch.mesh, &curves).map_err(|e| {
         anyhow::anyhow!(
             "the landmark curves: {}",
@@ -408,9 +413,26 @@ fn checked_curves(inputs: &Inputs, patch: &Patch, depth: &[f64]) -> Result<Vec<C
     Ok(curves)
 }
 
-/// The input curves as patch vertex paths.
-fn curves_on_patch(inputs: &Inputs, patch: &Patch, depth: &[f64]) -> Result<Vec<Curve>> {
-    let tracer = FundusTracer::new(&patch.mesh, depth);
+/// The input curves as patch vertex paths, traced along the fundi of the white surface
+/// whatever surface is flattened: a fundus is where the white surface folds deepest, and on
+/// an inflated surface the same end points give another, longer path.
+fn curves_on_patch(
+    inputs: &Inputs,
+    patch: &Patch,
+    depth: &[f64],
+    flattened: SurfaceKind,
+) -> Result<Vec<Curve>> {
+    let white =
+        match flattened {
+            SurfaceKind::White => None,
+            _ => {
+                let points = patch.original.iter().map(|&v| inputs.white[v]).collect();
+                Some(patch.mesh.with_positions(points).with_context(|| {
+                    format!("{}: cannot trace the curves on it", inputs.surface)
+                })?)
+            }
+        };
+    let tracer = FundusTracer::new(white.as_ref().unwrap_or(&patch.mesh), depth);
     inputs
         .curves
         .iter()
