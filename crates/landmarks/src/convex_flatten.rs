@@ -15,10 +15,9 @@
 //! there the rows are blended toward the plain mean of the neighbours, still positive, and
 //! next to the boundary the angles of the boundary vertices are evened out.
 
-use crate::flatten::{around_faces, bad_faces, respace_boundary, MIN_BOUNDARY_SHARE};
+use crate::flatten::{angles_of_measure, around_faces, bad_faces, respace_boundary};
 use crate::LandmarkError;
 use bhf_mesh::{convex_weights, ConvexMapSolver, ConvexWeights, TriMesh, C64};
-use std::f64::consts::PI;
 
 /// Rounds of repair: each spreads the weights around the bad faces, and respaces the
 /// boundary next to those on it.
@@ -145,24 +144,9 @@ fn spread_weights(weights: &ConvexWeights, edges: &[[usize; 2]], spread: &[f64])
 }
 
 /// Angles of the boundary vertices (in loop order) from the probability that the rows'
-/// random walk from `centre` leaves through each (at least [`MIN_BOUNDARY_SHARE`] of the
-/// mean), and how many got that floor.
+/// random walk from `centre` leaves through each ([`angles_of_measure`]).
 fn exit_angles(solver: &ConvexMapSolver, boundary: &[usize], centre: usize) -> (Vec<f64>, usize) {
     let exits = solver.exit_probabilities(centre);
     let raw: Vec<f64> = boundary.iter().map(|&v| exits[v]).collect();
-    let mean = raw.iter().map(|m| m.max(0.0)).sum::<f64>() / raw.len() as f64;
-    let floor = MIN_BOUNDARY_SHARE * mean;
-    let floored = raw.iter().filter(|&&m| !(m > floor)).count();
-    let measure: Vec<f64> = raw.iter().map(|&m| m.max(floor)).collect();
-    let total: f64 = measure.iter().sum();
-    let mut swept = 0.0;
-    let angles = measure
-        .iter()
-        .map(|&m| {
-            let theta = 2.0 * PI * (swept + 0.5 * m) / total;
-            swept += m;
-            theta
-        })
-        .collect();
-    (angles, floored)
+    angles_of_measure(&raw)
 }

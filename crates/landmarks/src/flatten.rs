@@ -447,6 +447,12 @@ fn boundary_angles(
         flux[b] += w * (green[a].re - green[b].re);
     }
     let raw: Vec<f64> = boundary.iter().map(|&v| flux[v]).collect();
+    angles_of_measure(&raw)
+}
+
+/// Angles on the circle (in loop order) that give each boundary vertex its share of `raw` (a
+/// harmonic measure), at least [`MIN_BOUNDARY_SHARE`] of the mean; and how many got that floor.
+pub(crate) fn angles_of_measure(raw: &[f64]) -> (Vec<f64>, usize) {
     let mean = raw.iter().map(|m| m.max(0.0)).sum::<f64>() / raw.len() as f64;
     let floor = MIN_BOUNDARY_SHARE * mean;
     let floored = raw.iter().filter(|&&m| !(m > floor)).count();
