@@ -17,7 +17,7 @@
 
 use crate::flatten::{angles_of_measure, around_faces, bad_faces, respace_boundary};
 use crate::LandmarkError;
-use bhf_mesh::{convex_weights, ConvexMapSolver, ConvexWeights, TriMesh, C64};
+use bhf_mesh::{convex_weights, count_flipped, ConvexMapSolver, ConvexWeights, TriMesh, C64};
 
 /// Rounds of repair: each spreads the weights around the bad faces, and respaces the
 /// boundary next to those on it.
@@ -27,6 +27,8 @@ const REPAIR_ROUNDS: usize = 12;
 const SPREAD_RINGS: usize = 2;
 /// Boundary vertices within this many rings of a bad face are respaced.
 const NEAR_BOUNDARY_RINGS: usize = 3;
+/// A local solve of spread rows frees the vertices this many rings past them.
+const LOCAL_RINGS: usize = 4;
 /// How much of a spread row's weight moves to the plain mean per round.
 const SPREAD_STEP: f64 = 0.5;
 
@@ -70,6 +72,8 @@ pub(crate) fn convex_flattening(
     let mut uv = place(&solver, &angles);
     let mut spread = vec![0.0; mesh.num_vertices()];
     let nowhere = vec![false; mesh.num_vertices()];
+    // The spread rows are newer than the factored ones (solved locally so far).
+    let mut stale = false;
     for round in 0..REPAIR_ROUNDS {
         let bad = bad_faces(mesh, &uv);
         if round == 0 {
@@ -84,22 +88,79 @@ pub(crate) fn convex_flattening(
         let outer: Vec<usize> = (0..mesh.num_faces())
             .filter(|&t| mesh.faces()[t].iter().any(|&v| on_boundary[v] && near[v]))
             .collect();
-        let reach = around_faces(mesh, neighbours, &bad, SPREAD_RINGS + round, &on_boundary);
+        let rings = SPREAD_RINGS + round;
+        let reach = around_faces(mesh, neighbours, &bad, rings, &on_boundary);
         let spread_more = widen(&mut spread, &reach);
-        if spread_more {
-            repair.spread_vertices = spread.iter().filter(|&&s| s > 0.0).count();
-            let blended = spread_weights(&weights, edges, &spread);
-            solver = solver.reweighted(edges, &blended, &on_boundary)?;
-        }
         let respaced = respace_boundary(mesh, neighbours, boundary, &outer, &uv, &mut angles);
         repair.respaced_boundary_vertices += respaced;
         if !spread_more && respaced == 0 {
             break;
         }
-        uv = place(&solver, &angles);
         repair.rebuilds += 1;
+        if spread_more {
+            repair.spread_vertices = spread.iter().filter(|&&s| s > 0.0).count();
+            // With the boundary unchanged, the new rows are solved where they are, the rest
+            // of the map kept: no refactorization of the whole mesh, unless that folds.
+            if respaced == 0 {
+                let free = around_faces(mesh, neighbours, &bad, rings + LOCAL_RINGS, &on_boundary);
+                let blended = spread_weights(&weights, edges, &spread);
+                let local = solved_around(edges, &blended, &free, &uv)?;
+                if count_flipped(mesh, &local) == 0 {
+                    uv = local;
+                    stale = true;
+                    continue;
+                }
+            }
+            stale = true;
+        }
+        if stale {
+            let blended = spread_weights(&weights, edges, &spread);
+            solver = solver.reweighted(edges, &blended, &on_boundary)?;
+            stale = false;
+        }
+        uv = place(&solver, &angles);
     }
     Ok((uv, repair))
+}
+
+/// `f` with the vertices flagged `free` re-solved with `weights` (each a weighted mean of
+/// its neighbours), every other vertex kept: a small system of those vertices' rows.
+fn solved_around(
+    edges: &[[usize; 2]],
+    weights: &ConvexWeights,
+    free: &[bool],
+    f: &[C64],
+) -> Result<Vec<C64>, LandmarkError> {
+    let mut node = vec![usize::MAX; f.len()];
+    let mut vertices = Vec::new();
+    let mut number = |v: usize, vertices: &mut Vec<usize>| {
+        if node[v] == usize::MAX {
+            node[v] = vertices.len();
+            vertices.push(v);
+        }
+        node[v]
+    };
+    let mut local = ConvexWeights {
+        forward: Vec::new(),
+        backward: Vec::new(),
+        mean_value: Vec::new(),
+    };
+    let mut local_edges = Vec::new();
+    for (e, &[a, b]) in edges.iter().enumerate() {
+        if free[a] || free[b] {
+            local_edges.push([number(a, &mut vertices), number(b, &mut vertices)]);
+            local.forward.push(weights.forward[e]);
+            local.backward.push(weights.backward[e]);
+        }
+    }
+    let fixed: Vec<bool> = vertices.iter().map(|&v| !free[v]).collect();
+    let values: Vec<C64> = vertices.iter().map(|&v| f[v]).collect();
+    let solved = ConvexMapSolver::new(&local_edges, &local, &fixed)?.solve(&values);
+    let mut out = f.to_vec();
+    for (&v, z) in vertices.iter().zip(solved) {
+        out[v] = z;
+    }
+    Ok(out)
 }
 
 /// Raises by [`SPREAD_STEP`] (to at most 1) the spread of the vertices flagged in `reach`;
