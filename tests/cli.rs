@@ -2,6 +2,7 @@
 //! input is refused (non-zero exit, a message naming the file and the problem, no output).
 
 mod bad_input;
+mod cohort;
 mod docs;
 mod fuzz;
 mod inspect;
@@ -677,6 +678,10 @@ fn the_main_jobs_files_do_not_depend_on_the_thread_count() {
         );
         let mut summary = json(&out.stdout);
         summary.as_object_mut().unwrap().remove("stages");
+        summary["provenance"]
+            .as_object_mut()
+            .unwrap()
+            .remove("created");
         for sub in summary["subproblems"].as_array_mut().unwrap() {
             sub.as_object_mut().unwrap().remove("seconds");
         }
@@ -1352,29 +1357,66 @@ fn freesurfer_surface(path: &Path, surface: &bhf_io::MeshData) {
 /// A FreeSurfer subject folder (surf/, label/) made from the shipped left hemisphere, in
 /// FreeSurfer's binary formats; the cortex label holds the vertices of positive thickness.
 fn freesurfer_subject(dir: &Path) {
+    freesurfer_hemisphere(dir, "lh", &|p| p, None);
+}
+
+/// One hemisphere (`lh` or `rh`) of the shipped fsaverage5 as a FreeSurfer subject's files
+/// in `dir` (surf/, label/): its white, pial and inflated surfaces moved by `moved`, its
+/// vertices renumbered (new vertex `k` is old `order[k]`) when `order` is given.
+fn freesurfer_hemisphere(
+    dir: &Path,
+    hemi: &str,
+    moved: &dyn Fn([f64; 3]) -> [f64; 3],
+    order: Option<&[usize]>,
+) {
     let data = data_dir();
+    let side = if hemi == "lh" { "left" } else { "right" };
     std::fs::create_dir_all(dir.join("surf")).unwrap();
     std::fs::create_dir_all(dir.join("label")).unwrap();
-    for (file, name) in [
-        ("white_left.gii.gz", "lh.white"),
-        ("pial_left.gii.gz", "lh.pial"),
-        ("infl_left.gii.gz", "lh.inflated"),
-        ("sphere_left.gii.gz", "lh.sphere.reg"),
-    ] {
-        let s = bhf_io::read_surface(&data.join(file)).unwrap();
-        freesurfer_surface(&dir.join("surf").join(name), &s);
+    let n = bhf_io::read_surface(&data.join(format!("white_{side}.gii.gz")))
+        .unwrap()
+        .points
+        .len();
+    let identity: Vec<usize> = (0..n).collect();
+    let order = order.unwrap_or(&identity);
+    let mut new_id = vec![0; n];
+    for (k, &old) in order.iter().enumerate() {
+        new_id[old] = k;
     }
-    let sulc = bhf_io::read_vertex_data(&data.join("sulc_left.gii.gz")).unwrap();
-    bhf_io::write_curv(&dir.join("surf/lh.sulc"), &sulc[0].values, 20480).unwrap();
-    let thick = bhf_io::read_vertex_data(&data.join("thick_left.gii.gz")).unwrap();
-    let cortex: Vec<usize> = (0..thick[0].values.len())
-        .filter(|&v| thick[0].values[v] != 0.0)
+    for (file, name, move_it) in [
+        ("white", "white", true),
+        ("pial", "pial", true),
+        ("infl", "inflated", true),
+        ("sphere", "sphere.reg", false),
+    ] {
+        let mut s = bhf_io::read_surface(&data.join(format!("{file}_{side}.gii.gz"))).unwrap();
+        s.points = order
+            .iter()
+            .map(|&v| {
+                if move_it {
+                    moved(s.points[v])
+                } else {
+                    s.points[v]
+                }
+            })
+            .collect();
+        for t in &mut s.triangles {
+            *t = t.map(|v| new_id[v]);
+        }
+        freesurfer_surface(&dir.join("surf").join(format!("{hemi}.{name}")), &s);
+    }
+    let sulc = bhf_io::read_vertex_data(&data.join(format!("sulc_{side}.gii.gz"))).unwrap();
+    let sulc: Vec<f64> = order.iter().map(|&v| sulc[0].values[v]).collect();
+    bhf_io::write_curv(&dir.join(format!("surf/{hemi}.sulc")), &sulc, 20480).unwrap();
+    let thick = bhf_io::read_vertex_data(&data.join(format!("thick_{side}.gii.gz"))).unwrap();
+    let cortex: Vec<usize> = (0..n)
+        .filter(|&k| thick[0].values[order[k]] != 0.0)
         .collect();
     let mut label = format!("#!ascii label, from the bhf tests\n{}\n", cortex.len());
     for v in cortex {
         label.push_str(&format!("{v} 0.0 0.0 0.0 0.0\n"));
     }
-    std::fs::write(dir.join("label/lh.cortex.label"), label).unwrap();
+    std::fs::write(dir.join(format!("label/{hemi}.cortex.label")), label).unwrap();
 }
 
 /// A cortex config with the named landmarks, its hemisphere's files given by `files`.
@@ -1643,9 +1685,10 @@ fn the_registration_job_tables_both_alignments_and_draws_them() {
     let rows = s["alignment"].as_array().unwrap();
     assert_eq!(rows[0]["maps"], "conformal");
     assert_eq!(rows[1]["maps"], "landmarks");
-    // With the landmarks every named curve lies on the shared target: no distance left; and
+    // With the landmarks every named curve lies on the shared target: no distance left (but
+    // for the chords of a curve whose target is an arc cutting its corners: 1.6e-5 here); and
     // the curvature lines up better than through the conformal maps alone.
-    assert!(rows[1]["mean_curve_distance"].as_f64().unwrap() <= 1e-9);
+    assert!(rows[1]["mean_curve_distance"].as_f64().unwrap() <= 1e-4);
     assert!(rows[0]["mean_curve_distance"].as_f64().unwrap() > 0.01);
     assert!(rows[1]["data_correlation"].as_f64() > rows[0]["data_correlation"].as_f64());
     for f in [

@@ -71,6 +71,8 @@ fn cortex_samples() -> Vec<CortexJob> {
     };
     let base = CortexJob {
         output_dir: "o".into(),
+        participant: Some("01".into()),
+        config_path: None,
         subject: Some(Subject {
             freesurfer: p("s"),
             hemi: Some(Hemi::Lh),

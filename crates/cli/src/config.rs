@@ -244,8 +244,11 @@ fn default_panel_pixels() -> usize {
 pub fn read_job(path: &Path) -> Result<(Job, String)> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("{}: cannot read the config", shown(path)))?;
-    let job =
+    let mut job =
         Job::parse(&text).map_err(|e| anyhow::anyhow!("{}: {}", shown(path), e.trim_end()))?;
+    if let Job::Cortex(cortex) = &mut job {
+        cortex.config_path = Some(path.to_path_buf());
+    }
     Ok((job, text))
 }
 

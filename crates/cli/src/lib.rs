@@ -65,6 +65,10 @@ pub enum Command {
     Targets(commands::work::TargetsArgs),
     /// Carry per-vertex data from one subject's main-job output to another's, through the disk.
     Resample(commands::work::ResampleArgs),
+    /// A subjects folder as a BIDS app runs it: `participant` runs the main job on every
+    /// subject-hemisphere (each in its own process), `group` writes the cohort's table and
+    /// QA report, `configs` writes and lists each one's config for a workflow engine.
+    Cohort(commands::cohort::CohortArgs),
     /// Benchmarks, printed as a table (or JSON rows): one BHF direction, dense and fast, on
     /// regular grids, and Algorithm 2 end to end; or, with --cortex, the main job's stages with
     /// their peak memory. Every row at each of --thread-counts.
@@ -105,6 +109,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Assemble(args) => commands::work::assemble(&args),
         Command::Targets(args) => commands::work::targets(&args),
         Command::Resample(args) => commands::work::resample(&args),
+        Command::Cohort(args) => commands::cohort::run(&args, cli.threads),
         Command::Bench(args) => commands::bench::run(&args),
         Command::Inspect(args) => commands::inspect::run(&args),
     }

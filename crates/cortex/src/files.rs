@@ -96,18 +96,22 @@ fn of_subject(subject: &Subject) -> Result<Files> {
 /// `?h.sphere.reg` (else `?h.sphere`) when there; the medial wall outside
 /// `label/?h.cortex.label`, else where `surf/?h.thickness` is 0.
 fn freesurfer(dir: &Path, hemi: Hemi) -> Result<Files> {
+    if !dir.is_dir() {
+        bail!("{}: no such FreeSurfer subject folder", shown(dir));
+    }
     let surf = |name: &str| dir.join("surf").join(format!("{}.{name}", hemi.name()));
     let required = |path: PathBuf| -> Result<PathBuf> {
         if path.is_file() {
             Ok(path)
         } else {
             bail!(
-                "{}: missing (a FreeSurfer subject has surf/{}.white, {0}.sulc, and label/{0}.cortex.label or surf/{0}.thickness)",
+                "{}: missing (a FreeSurfer subject has surf/{h}.white, surf/{h}.sulc or surf/{h}.inflated, and label/{h}.cortex.label or surf/{h}.thickness)",
                 shown(&path),
-                hemi.name()
+                h = hemi.name()
             )
         }
     };
+    let white = required(surf("white"))?;
     let optional = |path: PathBuf| path.is_file().then_some(path);
     let label = dir
         .join("label")
@@ -118,7 +122,7 @@ fn freesurfer(dir: &Path, hemi: Hemi) -> Result<Files> {
         MedialWall::Thickness(required(surf("thickness"))?)
     };
     Ok(Files {
-        white: required(surf("white"))?,
+        white,
         pial: optional(surf("pial")),
         inflated: optional(surf("inflated")),
         sphere: optional(surf("sphere.reg")).or_else(|| optional(surf("sphere"))),

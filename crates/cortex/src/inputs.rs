@@ -8,8 +8,8 @@ use crate::landmark_set::{read_landmark_set, transfer};
 use crate::subdivision::Subdivision;
 use anyhow::{bail, Context, Result};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
-use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The most triangles the main job takes after subdivision: ~2.5 million vertices, an order of
@@ -44,6 +44,51 @@ pub struct Inputs {
     pub inflated_file: Option<String>,
     /// SHA-256 of the config text and of every input file's bytes, in a fixed order.
     pub digest: [u8; 32],
+    /// Every input file read, in that order, with its own SHA-256.
+    pub files: Vec<InputFile>,
+    /// SHA-256 of the config text alone.
+    pub config_sha256: String,
+}
+
+/// An input file as the summary records it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct InputFile {
+    pub path: String,
+    pub bytes: u64,
+    pub sha256: String,
+}
+
+/// The plan's digest as the files are read, and the record of each file.
+pub struct Hashed {
+    digest: Sha256,
+    pub files: Vec<InputFile>,
+}
+
+impl Hashed {
+    /// A digest that starts with the config's text.
+    pub fn new(config: &[u8]) -> Self {
+        let mut digest = Sha256::new();
+        digest.update(config);
+        Self {
+            digest,
+            files: Vec::new(),
+        }
+    }
+
+    /// Adds a file's bytes (its length first) and records it.
+    fn add(&mut self, path: &Path, bytes: &[u8]) {
+        self.digest.update((bytes.len() as u64).to_le_bytes());
+        self.digest.update(bytes);
+        self.files.push(InputFile {
+            path: shown(path),
+            bytes: bytes.len() as u64,
+            sha256: crate::summary::hex(Sha256::digest(bytes).as_slice()),
+        });
+    }
+
+    fn finish(self) -> [u8; 32] {
+        self.digest.finalize().into()
+    }
 }
 
 /// A landmark curve as given: its name, vertices and target.
@@ -52,6 +97,9 @@ pub struct InputCurve {
     pub name: String,
     pub vertices: CurveInput,
     pub target: CurveTarget,
+    /// With shared targets: the fraction of the template curve's surface arc length at each
+    /// point of its target polyline.
+    pub fractions: Option<Vec<f64>>,
 }
 
 /// A curve's vertices as the config gives them, in ids of the subdivided surface.
@@ -65,8 +113,7 @@ pub enum CurveInput {
 /// digest. Errors name the file and the problem.
 pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
     let files = files(job)?;
-    let mut digest = Sha256::new();
-    digest.update(config);
+    let mut digest = Hashed::new(config);
     // The files are hashed one by one in a fixed order (the digest names the plan), then
     // parsed side by side: on a native-resolution hemisphere each takes tens of ms.
     let others = [&files.pial, &files.inflated, &files.sphere];
@@ -125,6 +172,9 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
             .transpose()
     };
     let pial = other(&files.pial)?;
+    if let (Some(path), Some(points)) = (&files.pial, &pial) {
+        pial_beside_white(path, points, &files.white, &white.points, &white.triangles)?;
+    }
     let inflated = other(&files.inflated)?;
     let sphere = other(&files.sphere)?;
     let medial_wall = wall_mask(&files.medial_wall, wall?, count)?;
@@ -193,7 +243,9 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
         surface: shown(&files.white),
         pial_file: files.pial.as_deref().map(shown),
         inflated_file: files.inflated.as_deref().map(shown),
-        digest: digest.finalize().into(),
+        files: digest.files.clone(),
+        config_sha256: crate::summary::hex(Sha256::digest(config).as_slice()),
+        digest: digest.finish(),
     })
 }
 
@@ -242,7 +294,7 @@ fn curves(
     hemi: Option<Hemi>,
     sphere: Option<&[[f64; 3]]>,
     count: usize,
-    digest: &mut Sha256,
+    digest: &mut Hashed,
 ) -> Result<(Vec<InputCurve>, Option<[usize; 2]>)> {
     let check = |name: &str, v: usize| -> Result<usize> {
         if v >= count {
@@ -280,6 +332,7 @@ fn curves(
                         name: spec.name.clone(),
                         vertices,
                         target: spec.target.clone(),
+                        fractions: None,
                     })
                 })
                 .collect::<Result<Vec<_>>>()?;
@@ -289,11 +342,28 @@ fn curves(
     };
     if let Some(path) = &job.targets {
         let shared = read_targets(path, digest)?;
+        let this = crate::targets::seen_as(hemi, job.mirror);
+        if let (Some(theirs), Some(this)) = (shared.seen_as, this) {
+            if theirs != this {
+                bail!(
+                    "{}: these targets are in the disk of a {} hemisphere and this job's is a {} one{}",
+                    shown(path),
+                    side_word(theirs),
+                    side_word(this),
+                    if job.mirror {
+                        " (mirrored): drop `mirror = true`"
+                    } else {
+                        ": set `mirror = true` to see it as the other"
+                    }
+                );
+            }
+        }
         for curve in &mut curves {
-            let Some(polyline) = shared.get(&curve.name) else {
+            let Some(polyline) = shared.curves.get(&curve.name) else {
                 bail!("{}: no target for the curve {}", shown(path), curve.name);
             };
             curve.target = CurveTarget::Polyline(polyline.clone());
+            curve.fractions = shared.fractions.get(&curve.name).cloned();
         }
     }
     Ok((curves, anchors))
@@ -304,7 +374,7 @@ fn from_landmark_set(
     path: &Path,
     hemi: Option<Hemi>,
     sphere: Option<&[[f64; 3]]>,
-    digest: &mut Sha256,
+    digest: &mut Hashed,
 ) -> Result<(Vec<InputCurve>, Option<[usize; 2]>)> {
     read_bytes(path, digest)?;
     let set = read_landmark_set(path)?;
@@ -345,24 +415,39 @@ fn from_landmark_set(
             name: c.name.clone(),
             vertices: CurveInput::Trace([moved[2 * k], moved[2 * k + 1]]),
             target: CurveTarget::Straighten,
+            fractions: None,
         })
         .collect();
     let anchors = anchored.map(|_| [moved[moved.len() - 2], moved[moved.len() - 1]]);
     Ok((curves, anchors))
 }
 
-/// Shared targets written by `bhf targets`: each curve's target polyline, by name.
-fn read_targets(path: &Path, digest: &mut Sha256) -> Result<BTreeMap<String, Vec<[f64; 2]>>> {
+fn side_word(hemi: Hemi) -> &'static str {
+    match hemi {
+        Hemi::Lh => "left",
+        Hemi::Rh => "right",
+    }
+}
+
+/// Shared targets written by `bhf targets`: each curve's target polyline, by name, and the
+/// fractions of arc length its points stand for, checked.
+fn read_targets(path: &Path, digest: &mut Hashed) -> Result<crate::targets::Targets> {
     read_bytes(path, digest)?;
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("{}: cannot read the targets", shown(path)))?;
     let targets: crate::targets::Targets = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a targets file of bhf targets", shown(path)))?;
-    Ok(targets.curves)
+    for (name, fractions) in &targets.fractions {
+        let points = targets.curves.get(name).map_or(0, Vec::len);
+        if let Some(problem) = crate::targets::fractions_problem(fractions, points) {
+            bail!("{}: the fractions of curve {name} {problem}", shown(path));
+        }
+    }
+    Ok(targets)
 }
 
 /// The file's bytes, added to the digest.
-fn read_bytes(path: &Path, digest: &mut Sha256) -> Result<()> {
+fn read_bytes(path: &Path, digest: &mut Hashed) -> Result<()> {
     let bytes = std::fs::read(path).with_context(|| {
         format!(
             "{}: cannot read the file (relative paths are taken from the current folder, {})",
@@ -370,9 +455,85 @@ fn read_bytes(path: &Path, digest: &mut Sha256) -> Result<()> {
             std::env::current_dir().map_or_else(|_| "unknown".into(), |d| d.display().to_string())
         )
     })?;
-    digest.update((bytes.len() as u64).to_le_bytes());
-    digest.update(&bytes);
+    digest.add(path, &bytes);
     Ok(())
+}
+
+/// Most pial vertices must lie outside the white surface (along its normals) and near it:
+/// else the two are of different subjects or hemispheres, or one is not a pial surface.
+const PIAL_OUTWARD_FRACTION: f64 = 0.6;
+/// ... near it: their mean distance at most this fraction of the white surface's size (the
+/// diagonal of its bounding box; cortical thickness is about 1 % of it).
+const PIAL_MEAN_DISTANCE: f64 = 0.05;
+
+/// The pial surface (`points`, same vertices as white) lies just outside white, as
+/// [`PIAL_OUTWARD_FRACTION`] and [`PIAL_MEAN_DISTANCE`] ask.
+fn pial_beside_white(
+    path: &Path,
+    points: &[[f64; 3]],
+    white_path: &Path,
+    white: &[[f64; 3]],
+    triangles: &[[usize; 3]],
+) -> Result<()> {
+    let mut normals = vec![[0.0f64; 3]; white.len()];
+    for t in triangles {
+        let [a, b, c] = t.map(|v| white[v]);
+        let (u, w) = (sub(b, a), sub(c, a));
+        // Area-weighted: the cross product's length is twice the face's area.
+        let n = [
+            u[1] * w[2] - u[2] * w[1],
+            u[2] * w[0] - u[0] * w[2],
+            u[0] * w[1] - u[1] * w[0],
+        ];
+        for &v in t {
+            for k in 0..3 {
+                normals[v][k] += n[k];
+            }
+        }
+    }
+    let (mut outward, mut moved, mut distance) = (0usize, 0usize, 0.0);
+    for ((p, q), n) in points.iter().zip(white).zip(&normals) {
+        let d = sub(*p, *q);
+        let length = dot(d, d).sqrt();
+        distance += length;
+        if length > 0.0 {
+            moved += 1;
+            outward += usize::from(dot(d, *n) > 0.0);
+        }
+    }
+    let mean = distance / white.len().max(1) as f64;
+    let (lo, hi) = white.iter().fold(
+        ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+        |(lo, hi), p| {
+            (
+                [0, 1, 2].map(|k| lo[k].min(p[k])),
+                [0, 1, 2].map(|k| hi[k].max(p[k])),
+            )
+        },
+    );
+    let size = dot(sub(hi, lo), sub(hi, lo)).sqrt();
+    let fraction = outward as f64 / moved.max(1) as f64;
+    tracing::debug!(
+        "pial: {fraction:.3} of the vertices outward, mean distance {mean:.3} of size {size:.1}"
+    );
+    if moved > 0 && (fraction < PIAL_OUTWARD_FRACTION || mean > PIAL_MEAN_DISTANCE * size) {
+        bail!(
+            "{}: does not lie just outside {} ({:.0} % of its vertices outward, mean distance {mean:.3}, {:.1} % of the surface's size): white and pial of different subjects or hemispheres?",
+            shown(path),
+            shown(white_path),
+            100.0 * fraction,
+            100.0 * mean / size
+        );
+    }
+    Ok(())
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// Another surface of the hemisphere must have the same vertices and triangles as white.
@@ -493,7 +654,7 @@ fn wall_mask(wall: &MedialWall, data: WallData, count: usize) -> Result<Vec<bool
 }
 
 /// Ordered vertex ids from a FreeSurfer `.label`, a `.json` array or a `.csv`/text list.
-fn read_curve_file(path: &Path, digest: &mut Sha256) -> Result<Vec<usize>> {
+fn read_curve_file(path: &Path, digest: &mut Hashed) -> Result<Vec<usize>> {
     read_bytes(path, digest)?;
     let name = path.to_string_lossy().to_lowercase();
     if name.ends_with(".label") {
@@ -531,7 +692,7 @@ mod tests {
             std::fs::write(&path, text).unwrap();
             path
         };
-        let mut digest = Sha256::new();
+        let mut digest = Hashed::new(b"");
         let expected = vec![12, 7, 30];
         assert_eq!(
             read_curve_file(&write("c.json", "[12, 7, 30]"), &mut digest).unwrap(),

@@ -13,6 +13,12 @@ use std::path::PathBuf;
 #[serde(deny_unknown_fields)]
 pub struct CortexJob {
     pub output_dir: PathBuf,
+    /// A BIDS participant label (`01` for `sub-01`): the outputs take BIDS-derivatives names
+    /// (`sub-01_hemi-L_space-disk_flat.surf.gii`, …) and the summary names the subject.
+    pub participant: Option<String>,
+    /// Where the config was read from, for the summary's provenance (not a config key).
+    #[serde(skip)]
+    pub config_path: Option<PathBuf>,
     /// A FreeSurfer subject folder or an HCP-style set of GIFTI files.
     pub subject: Option<Subject>,
     /// The white-matter surface (GIFTI, FreeSurfer or VTK).
@@ -282,6 +288,13 @@ impl CortexJob {
         }
         if let Some(c) = self.curves.iter().find(|c| c.name.trim().is_empty()) {
             return Err(format!("curves: a curve has an empty name ({:?})", c.name));
+        }
+        if let Some(label) = &self.participant {
+            if label.is_empty() || !label.chars().all(|c| c.is_ascii_alphanumeric()) {
+                return Err(format!(
+                    "participant must be a BIDS label, letters and digits only (`01` for sub-01), got {label:?}"
+                ));
+            }
         }
         self.bands.check().map_err(|e| format!("bands.{e}"))
     }

@@ -38,19 +38,19 @@ pub use assemble::{
     assemble_map, groundwork_on, measure, BandReport, Distortion, Groundwork, Outcome, MAX_ABS_MU,
 };
 pub use files::{files, Files};
-pub use inputs::{read_inputs, CurveInput, InputCurve, Inputs};
+pub use inputs::{read_inputs, CurveInput, InputCurve, InputFile, Inputs};
 pub use job::{
     BandOptions, CortexJob, CurveSource, CurveSpec, CurveTarget, GiftiSubject, Hemi, MedialWall,
     Mode, Subject, SurfaceKind,
 };
 pub use landmark_set::{read_landmark_set, LandmarkSet, NamedCurve};
-pub use outputs::{write_outputs, OUTPUTS};
+pub use outputs::{output_name, output_paths, write_outputs, OUTPUTS};
 pub use prepare::{prepare, FlatteningReport, PlannedCurve, Prepared, TrimmedFaces};
 pub use registration::{register, Alignment, RegistrationJob, RegistrationSummary};
 pub use resample::{read_disk_map, resample, DiskMap, DiskMapKind, Resampling};
 pub use run::{finish, run, run_keeping};
 pub use subdivision::Subdivision;
-pub use summary::{hex, peak_resident_mb, share_one_heap, Quality, Stage, Summary};
+pub use summary::{hex, peak_resident_mb, share_one_heap, Provenance, Quality, Stage, Summary};
 pub use targets::{compute_targets, Targets};
 pub use work::{
     assemble_dir, plan_to_dir, solve_file, FileEntry, Manifest, SolveReport, UnitEntry,

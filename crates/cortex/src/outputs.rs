@@ -26,6 +26,41 @@ pub const OUTPUTS: [&str; 9] = [
     "summary.json",
 ];
 
+/// The file name of the output `file` (one of [`OUTPUTS`]): as it is, or, for a BIDS
+/// participant `label`, its BIDS-derivatives name (`sub-01_hemi-L_space-disk_flat.surf.gii`;
+/// `space-disk` on the files in disk coordinates; `hemi` is the subject's, mirrored or not).
+pub fn output_name(file: &str, participant: Option<&str>, hemi: Option<Hemi>) -> String {
+    let Some(label) = participant else {
+        return file.to_string();
+    };
+    let side = match hemi {
+        Some(Hemi::Rh) => "_hemi-R",
+        Some(Hemi::Lh) => "_hemi-L",
+        None => "",
+    };
+    let rest = match file {
+        "surface.vtp" => "surface.vtp",
+        "flat.vtp" => "space-disk_flat.vtp",
+        "landmarks.vtp" => "space-disk_landmarks.vtp",
+        "landmarks_3d.vtp" => "landmarks.vtp",
+        "flat.surf.gii" => "space-disk_flat.surf.gii",
+        "flat.func.gii" => "space-disk_flat.func.gii",
+        "flat.png" => "space-disk_flat.png",
+        other => other,
+    };
+    format!("sub-{label}{side}_{rest}")
+}
+
+/// The final paths of the outputs of `prepared` in `dir`, in the order of [`OUTPUTS`] (the
+/// summary last).
+pub fn output_paths(dir: &Path, prepared: &Prepared) -> Vec<PathBuf> {
+    let participant = prepared.provenance.participant.as_deref();
+    OUTPUTS
+        .iter()
+        .map(|f| dir.join(output_name(f, participant, prepared.hemi)))
+        .collect()
+}
+
 /// Stages every output but the summary for `dir` in `outputs`; returns the final paths of all
 /// of them. `mesh` is [`Prepared::mesh`].
 pub fn write_outputs(
@@ -36,16 +71,17 @@ pub fn write_outputs(
     outcome: &Outcome,
     distortion: &Distortion,
 ) -> Result<Vec<String>> {
-    let mut put = |name: &str| outputs.stage(&dir.join(name));
+    let finals = output_paths(dir, prepared);
+    let mut put = |k: usize| outputs.stage(&finals[k]);
     let paths = Staged {
-        surface: put("surface.vtp")?,
-        flat: put("flat.vtp")?,
-        landmarks: put("landmarks.vtp")?,
-        landmarks_3d: put("landmarks_3d.vtp")?,
-        gifti_surface: put("flat.surf.gii")?,
-        gifti_data: put("flat.func.gii")?,
-        flat_png: put("flat.png")?,
-        qa_png: put("qa.png")?,
+        surface: put(0)?,
+        flat: put(1)?,
+        landmarks: put(2)?,
+        landmarks_3d: put(3)?,
+        gifti_surface: put(4)?,
+        gifti_data: put(5)?,
+        flat_png: put(6)?,
+        qa_png: put(7)?,
     };
     let map = &outcome.map;
     let d = differentials(mesh, map);
@@ -76,7 +112,7 @@ pub fn write_outputs(
     );
     files?;
     page?;
-    Ok(OUTPUTS.iter().map(|f| shown(&dir.join(f))).collect())
+    Ok(finals.iter().map(|p| shown(p)).collect())
 }
 
 /// Where each output is staged.

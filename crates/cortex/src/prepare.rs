@@ -2,15 +2,16 @@
 //! to a disk, flattened, its curves traced and checked, given targets, and split into
 //! subproblems; the result is plain data (what assembly needs) and one unit per subproblem.
 
-use crate::inputs::{shown, CurveInput, Inputs};
+use crate::inputs::{shown, CurveInput, InputCurve, Inputs};
 use crate::job::{CortexJob, CurveTarget, Hemi, Mode, SurfaceKind};
 use crate::subdivision::Subdivision;
-use crate::summary::{peak_resident_mb, Stage, StageClock};
+use crate::summary::{peak_resident_mb, Provenance, Stage, StageClock};
 use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{
-    check_curves, check_targets, disk_faces, flatten_to_disk, patch_of_faces, target_positions,
-    Curve, FundusTracer, LandmarkError, Patch,
+    check_curves, check_targets, disk_faces, flatten_to_disk, patch_of_faces, straightened,
+    target_positions, target_positions_at, target_positions_in_disk, Curve, FundusTracer,
+    LandmarkError, Patch,
 };
 use bhf_mesh::{reindexed, TriMesh, C64};
 use bhf_stitch::{plan, Plan, Subproblem, Unit};
@@ -54,6 +55,7 @@ pub struct Prepared {
     pub options: InpaintOptions,
     /// Seconds and peak memory of each step of this stage.
     pub stages: Vec<Stage>,
+    pub provenance: Provenance,
 }
 
 /// Faces of the input surface the cut dropped besides the medial wall's.
@@ -193,10 +195,14 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         .iter()
         .zip(&curves)
         .map(|(input, curve)| match &input.target {
-            CurveTarget::Straighten => vec![
-                flat.uv[curve.vertices[0]],
-                flat.uv[*curve.vertices.last().expect("checked: ≥ 2 vertices")],
-            ],
+            CurveTarget::Straighten => straightened(
+                &curve
+                    .vertices
+                    .iter()
+                    .map(|&v| flat.uv[v])
+                    .collect::<Vec<_>>(),
+                job.region_radius,
+            ),
             CurveTarget::Polyline(points) => points.iter().map(|&[x, y]| C64::new(x, y)).collect(),
         })
         .collect();
@@ -209,10 +215,11 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
     let planned: Vec<PlannedCurve> = curves
         .iter()
         .zip(&polylines)
-        .map(|(curve, polyline)| PlannedCurve {
+        .zip(&inputs.curves)
+        .map(|((curve, polyline), input)| PlannedCurve {
             name: curve.name.clone(),
             vertices: curve.vertices.clone(),
-            targets: target_positions(&patch.mesh, curve, polyline)
+            targets: placed(&patch.mesh, &flat.uv, curve, polyline, input)
                 .iter()
                 .map(|z| [z.re, z.im])
                 .collect(),
@@ -287,6 +294,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         dropped,
         hemi: inputs.hemi,
         mirror: job.mirror,
+        provenance: Provenance::of(job, inputs),
         uv: flat.uv.iter().map(|z| [z.re, z.im]).collect(),
         flattening: FlatteningReport {
             convex_fallback: flat.repair.convex_fallback,
@@ -481,4 +489,24 @@ fn on_surface(e: LandmarkError, patch: &Patch, subdivision: &Subdivision) -> Str
         other => other,
     }
     .to_string()
+}
+
+/// Where `curve`'s vertices go on their target `polyline`: at the fractions of their arc
+/// length in the disk when the curve is straightened (it keeps its spacing); when the target
+/// is given, at the fractions of their arc length on the surface, matched to the fractions
+/// shared targets carry (the template curve's own spacing) or else to the polyline's length.
+fn placed(
+    mesh: &TriMesh,
+    uv: &[C64],
+    curve: &Curve,
+    polyline: &[C64],
+    input: &InputCurve,
+) -> Vec<C64> {
+    match (&input.target, &input.fractions) {
+        (CurveTarget::Straighten, _) => target_positions_in_disk(uv, curve, polyline),
+        (CurveTarget::Polyline(_), Some(fractions)) => {
+            target_positions_at(mesh, curve, polyline, fractions)
+        }
+        (CurveTarget::Polyline(_), None) => target_positions(mesh, curve, polyline),
+    }
 }

@@ -8,7 +8,7 @@ use crate::prepare::Prepared;
 use crate::resample::{resample, DiskMap};
 use crate::run::run_keeping;
 use crate::summary::Summary;
-use crate::targets::Targets;
+use crate::targets::targets_of;
 use anyhow::{bail, Context, Result};
 use bhf_io::OutputSet;
 use bhf_mesh::C64;
@@ -62,14 +62,7 @@ pub fn register(job: &RegistrationJob, outputs: &mut OutputSet) -> Result<Regist
     fixed_job.output_dir = dir.join("fixed");
     let (fixed, fixed_map, fixed_summary) =
         run_keeping(&fixed_job, &fixed_text, outputs, |_, _| {})?;
-    let targets = Targets {
-        template_plan_id: fixed_summary.plan_id.clone(),
-        curves: fixed
-            .curves
-            .iter()
-            .map(|c| (c.name.clone(), c.polyline.clone()))
-            .collect(),
-    };
+    let targets = targets_of(&fixed)?;
     // The moving job reads the targets where they are staged: the set is not committed yet.
     let targets_path = outputs.stage(&dir.join("targets.json"))?;
     bhf_io::write_atomic(

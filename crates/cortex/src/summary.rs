@@ -3,7 +3,8 @@
 //! surface given.
 
 use crate::assemble::{BandReport, Distortion, Outcome};
-use crate::job::{Mode, SurfaceKind};
+use crate::inputs::{shown, InputFile, Inputs};
+use crate::job::{CortexJob, Hemi, Mode, SurfaceKind};
 use crate::prepare::{FlatteningReport, Prepared, TrimmedFaces};
 use bhf_mesh::MapQuality;
 use bhf_stitch::LocalSolution;
@@ -32,6 +33,43 @@ pub struct Summary {
     /// Seconds and peak memory of each stage, in order ([`Stage`]).
     pub stages: Vec<Stage>,
     pub outputs: Vec<String>,
+    pub provenance: Provenance,
+}
+
+/// What made a result: the program, the config, every input file, the subject.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    pub program: String,
+    pub version: String,
+    /// The config file, as given on the command line (absent when not read from a file).
+    pub config: Option<String>,
+    pub config_sha256: String,
+    /// Every input file, in the order read, with its size and SHA-256.
+    pub inputs: Vec<InputFile>,
+    /// The BIDS participant label, when the config gives one.
+    pub participant: Option<String>,
+    pub hemi: Option<Hemi>,
+    /// The surfaces were mirrored (a right hemisphere seen as a left one).
+    pub mirror: bool,
+    /// When the summary was made (UTC, RFC 3339); absent until then.
+    pub created: Option<String>,
+}
+
+impl Provenance {
+    /// The provenance of `job` read as `inputs`.
+    pub fn of(job: &CortexJob, inputs: &Inputs) -> Self {
+        Self {
+            program: "bhf-stitch".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            config: job.config_path.as_deref().map(shown),
+            config_sha256: inputs.config_sha256.clone(),
+            inputs: inputs.files.clone(),
+            participant: job.participant.clone(),
+            hemi: inputs.hemi,
+            mirror: job.mirror,
+            created: None,
+        }
+    }
 }
 
 #[derive(Debug, Serialize)]
@@ -46,6 +84,9 @@ pub struct CurveSummary {
     pub name: String,
     pub vertices: usize,
     pub subproblem: usize,
+    /// How far its target bends from the chord between its ends (0: the chord itself; a
+    /// straightened curve bent far from its chord goes to an arc, docs/method.md §7.4).
+    pub target_bend: f64,
 }
 
 #[derive(Debug, Serialize)]
@@ -202,6 +243,7 @@ impl Summary {
                     name: c.name.clone(),
                     vertices: c.vertices.len(),
                     subproblem: g,
+                    target_bend: bend(&c.polyline),
                 })
                 .collect(),
             subproblems: prepared
@@ -232,6 +274,12 @@ impl Summary {
             },
             stages: prepared.stages.iter().chain(stages).cloned().collect(),
             outputs,
+            provenance: Provenance {
+                created: Some(
+                    humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string(),
+                ),
+                ..prepared.provenance.clone()
+            },
         }
     }
 }
@@ -239,4 +287,19 @@ impl Summary {
 /// Lower-case hexadecimal.
 pub fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The largest distance of a polyline's points from the chord between its ends.
+fn bend(polyline: &[[f64; 2]]) -> f64 {
+    let (Some(&[ax, ay]), Some(&[bx, by])) = (polyline.first(), polyline.last()) else {
+        return 0.0;
+    };
+    let length = (bx - ax).hypot(by - ay);
+    if length == 0.0 {
+        return 0.0;
+    }
+    polyline
+        .iter()
+        .map(|&[x, y]| ((bx - ax) * (y - ay) - (by - ay) * (x - ax)).abs() / length)
+        .fold(0.0, f64::max)
 }

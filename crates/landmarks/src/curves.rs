@@ -262,31 +262,80 @@ pub fn check_curves(mesh: &TriMesh, curves: &[Curve]) -> Result<(), LandmarkErro
 /// Where each vertex of `curve` goes: along the polyline `target` at the same fraction of
 /// arc length (measured on the surface) as it has along the curve.
 pub fn target_positions(mesh: &TriMesh, curve: &Curve, target: &[C64]) -> Vec<C64> {
+    let knots = cumulative(target.windows(2).map(|pair| (pair[1] - pair[0]).norm()));
+    at_fractions(&surface_lengths(mesh, curve), target, &knots)
+}
+
+/// Where each vertex of `curve` goes when `target[k]` is where the point at the fraction
+/// `fractions[k]` of the curve's surface arc length goes (`fractions` increasing from 0 to
+/// 1, one per target point; linear between them): shared targets, which carry the
+/// template curve's own spacing.
+pub fn target_positions_at(
+    mesh: &TriMesh,
+    curve: &Curve,
+    target: &[C64],
+    fractions: &[f64],
+) -> Vec<C64> {
+    at_fractions(&surface_lengths(mesh, curve), target, fractions)
+}
+
+/// As [`target_positions`], with the curve's arc length measured in the disk (`uv`, the
+/// flattening): a straightened curve keeps the spacing the flattening gave it, so its
+/// landmarks move across it, not along it. (On a native mesh a sulcus crosses parts of the
+/// conformal disk scaled thousands of times differently: spaced by surface length, its
+/// landmarks would slide along it by a good part of its length.)
+pub fn target_positions_in_disk(uv: &[C64], curve: &Curve, target: &[C64]) -> Vec<C64> {
+    let steps = curve
+        .vertices
+        .windows(2)
+        .map(|pair| (uv[pair[1]] - uv[pair[0]]).norm());
+    let knots = cumulative(target.windows(2).map(|pair| (pair[1] - pair[0]).norm()));
+    at_fractions(&cumulative(steps), target, &knots)
+}
+
+/// The fraction of `curve`'s arc length on the surface (`mesh`) at each of its vertices.
+pub fn surface_fractions(mesh: &TriMesh, curve: &Curve) -> Vec<f64> {
+    let along = surface_lengths(mesh, curve);
+    let total = along[along.len() - 1];
+    along.iter().map(|&s| s / total).collect()
+}
+
+/// 0 and the running arc length of `curve` on the surface at each further vertex.
+fn surface_lengths(mesh: &TriMesh, curve: &Curve) -> Vec<f64> {
     let p = mesh.positions();
-    let mut along = vec![0.0];
-    for pair in curve.vertices.windows(2) {
-        let d = (0..3)
+    cumulative(curve.vertices.windows(2).map(|pair| {
+        (0..3)
             .map(|k| (p[pair[0]][k] - p[pair[1]][k]).powi(2))
             .sum::<f64>()
-            .sqrt();
+            .sqrt()
+    }))
+}
+
+/// 0 and the running sums of `steps`.
+fn cumulative(steps: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut along = vec![0.0];
+    for d in steps {
         along.push(along.last().expect("non-empty") + d);
     }
+    along
+}
+
+/// The points at the fractions `along / along.last()` of the piecewise-linear curve through
+/// `target`, whose point `k` sits at the fraction `knots[k] / knots.last()` (its arc length,
+/// or the fractions of shared targets).
+fn at_fractions(along: &[f64], target: &[C64], knots: &[f64]) -> Vec<C64> {
     let total = *along.last().expect("non-empty");
-    let mut lengths = vec![0.0];
-    for pair in target.windows(2) {
-        lengths.push(lengths.last().expect("non-empty") + (pair[1] - pair[0]).norm());
-    }
-    let target_total = *lengths.last().expect("non-empty");
+    let knot_total = *knots.last().expect("non-empty");
     along
         .iter()
         .map(|&s| {
-            let goal = s / total * target_total;
-            let k = lengths
+            let goal = s / total * knot_total;
+            let k = knots
                 .partition_point(|&l| l < goal)
                 .clamp(1, target.len() - 1);
-            let span = lengths[k] - lengths[k - 1];
+            let span = knots[k] - knots[k - 1];
             let t = if span > 0.0 {
-                (goal - lengths[k - 1]) / span
+                (goal - knots[k - 1]) / span
             } else {
                 0.0
             };

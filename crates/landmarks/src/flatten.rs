@@ -612,6 +612,164 @@ mod tests {
         assert!(flat.uv.iter().all(|z| z.norm() <= 1.0 + 1e-12));
     }
 
+    /// A grid whose vertex (8, 8) is the hub of 20 triangles (its four faces' corners and
+    /// sixteen new vertices on a ring around it: valence 20), and whose edge next to vertex
+    /// (4, 4) is split 1e-7 of its length from one end (two vertices nearly on top of each
+    /// other, the two faces beside them slivers), on a bumpy height field.
+    fn hub_and_near_duplicate_patch() -> TriMesh {
+        let square = grid(16);
+        let side = 17;
+        let at = |i: usize, j: usize| j * side + i;
+        let mut points = square.positions().to_vec();
+        for p in &mut points {
+            p[2] = 0.05 * (7.0 * p[0]).sin() * (5.0 * p[1]).cos();
+        }
+        let hub = at(8, 8);
+        let mut faces: Vec<[usize; 3]> = square
+            .faces()
+            .iter()
+            .copied()
+            .filter(|f| !f.contains(&hub))
+            .collect();
+        // The hub's one-ring, in angular order, with a new vertex between consecutive ones.
+        let ring = [
+            (1, 0),
+            (1, 1),
+            (0, 1),
+            (-1, 1),
+            (-1, 0),
+            (-1, -1),
+            (0, -1),
+            (1, -1),
+        ];
+        let ring: Vec<usize> = ring
+            .iter()
+            .map(|&(di, dj): &(i32, i32)| at((8 + di) as usize, (8 + dj) as usize))
+            .filter(|v| {
+                square
+                    .faces()
+                    .iter()
+                    .any(|f| f.contains(v) && f.contains(&hub))
+            })
+            .collect();
+        let mut fan = Vec::new();
+        for k in 0..ring.len() {
+            let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+            fan.push(a);
+            // 20 fan vertices in all, the extra ones spread over the ring's edges.
+            let extra =
+                (20 - ring.len()) / ring.len() + usize::from(k < (20 - ring.len()) % ring.len());
+            for e in 1..=extra {
+                let t = e as f64 / (extra + 1) as f64;
+                let p = [0, 1, 2].map(|c| (1.0 - t) * points[a][c] + t * points[b][c]);
+                fan.push(points.len());
+                points.push(p);
+            }
+        }
+        for k in 0..fan.len() {
+            faces.push([hub, fan[k], fan[(k + 1) % fan.len()]]);
+        }
+        // The new ring vertices sit on the edges between the old ring's vertices: split the
+        // outer faces on those edges too, so the mesh stays conforming.
+        let mut conforming = Vec::new();
+        for f in faces {
+            conforming.extend(split_on_edges(f, &points, &fan, hub));
+        }
+        let mut faces = conforming;
+        // A near-duplicate vertex: edge (4,4)-(5,4) split 1e-7 of its length from (4,4).
+        let (a, b) = (at(4, 4), at(5, 4));
+        let near = points.len();
+        points.push([0, 1, 2].map(|c| points[a][c] + 1e-7 * (points[b][c] - points[a][c])));
+        faces = faces
+            .into_iter()
+            .flat_map(|f| split_edge(f, a, b, near))
+            .collect();
+        let mesh = TriMesh::new(points, faces).unwrap();
+        let patch = crate::cut_to_disk(
+            mesh.positions(),
+            mesh.faces(),
+            &vec![false; mesh.num_vertices()],
+        )
+        .unwrap();
+        patch.mesh
+    }
+
+    /// Face `f`, split at every vertex of `fan` (not the hub) that lies on one of its edges.
+    fn split_on_edges(
+        f: [usize; 3],
+        points: &[[f64; 3]],
+        fan: &[usize],
+        hub: usize,
+    ) -> Vec<[usize; 3]> {
+        if f.contains(&hub) {
+            return vec![f];
+        }
+        for k in 0..3 {
+            let (a, b) = (f[k], f[(k + 1) % 3]);
+            let on = fan.iter().copied().find(|&v| {
+                v != a && v != b && {
+                    let d = |p: [f64; 3], q: [f64; 3]| {
+                        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2))
+                            .sqrt()
+                    };
+                    (d(points[a], points[v]) + d(points[v], points[b]) - d(points[a], points[b]))
+                        .abs()
+                        < 1e-12
+                }
+            });
+            if let Some(v) = on {
+                return split_edge(f, a, b, v)
+                    .into_iter()
+                    .flat_map(|g| split_on_edges(g, points, fan, hub))
+                    .collect();
+            }
+        }
+        vec![f]
+    }
+
+    /// Face `f` as it is, or, if it has the edge `a`-`b` (either way), the two faces that
+    /// the vertex `m` on that edge splits it into.
+    fn split_edge(f: [usize; 3], a: usize, b: usize, m: usize) -> Vec<[usize; 3]> {
+        for k in 0..3 {
+            let (p, q, r) = (f[k], f[(k + 1) % 3], f[(k + 2) % 3]);
+            if (p, q) == (a, b) || (p, q) == (b, a) {
+                return vec![[p, m, r], [m, q, r]];
+            }
+        }
+        vec![f]
+    }
+
+    #[test]
+    fn a_valence_20_hub_and_a_near_duplicate_vertex_flatten_without_folds() {
+        let mesh = hub_and_near_duplicate_patch();
+        let valence = |v: usize| mesh.faces().iter().filter(|f| f.contains(&v)).count();
+        assert!((0..mesh.num_vertices()).any(|v| valence(v) == 20));
+        let shortest = mesh
+            .faces()
+            .iter()
+            .flat_map(|f| (0..3).map(move |k| (f[k], f[(k + 1) % 3])))
+            .map(|(a, b)| {
+                let (p, q) = (mesh.positions()[a], mesh.positions()[b]);
+                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(shortest < 1e-7, "the shortest edge is {shortest}");
+        let flat = flatten_to_disk(&mesh, None).unwrap();
+        eprintln!("{:?}\n{:?}", flat.quality, flat.repair);
+        assert_eq!(flat.quality.flipped_faces, 0);
+        assert_eq!(count_flipped(&mesh, &flat.uv), 0);
+        assert!(
+            flat.quality.max_abs_mu <= FLATTENING_MAX_ABS_MU,
+            "{:?}",
+            flat.quality
+        );
+        assert!(
+            flat.quality.min_jacobian_ratio >= MIN_JACOBIAN_RATIO,
+            "{:?}",
+            flat.quality
+        );
+    }
+
     #[test]
     fn the_conformal_map_of_a_disk_is_the_identity_up_to_discretization() {
         // A fine polar mesh of the unit disk: its own conformal map onto the disk, centred.

@@ -4,7 +4,7 @@
 //! Owns: cutting a surface down to a topological disk ([`cut_to_disk`]), its conformal map
 //! onto the unit disk ([`flatten_to_disk`]), landmark curves traced along sulcal fundi
 //! ([`trace_curve`]; [`FundusTracer`] for many curves on one patch), checked against each other ([`check_curves`]) and sent to their targets
-//! ([`target_positions`]), and the harmonic landmark-matching map with fold repair
+//! ([`straightened`], [`target_positions`]), and the harmonic landmark-matching map with fold repair
 //! ([`match_landmarks`]).
 //!
 //! Depends on `bhf-mesh` only; the stitching stage calls it once per subproblem.
@@ -15,13 +15,18 @@ mod disk;
 mod error;
 mod flatten;
 mod matching;
+mod straighten;
 mod targets;
 
-pub use curves::{check_curves, target_positions, trace_curve, Curve, FundusTracer};
+pub use curves::{
+    check_curves, surface_fractions, target_positions, target_positions_at,
+    target_positions_in_disk, trace_curve, Curve, FundusTracer,
+};
 pub use disk::{cut_to_disk, disk_faces, patch_of_faces, Patch, Trimmed, PENINSULA_FRACTION};
 pub use error::LandmarkError;
 pub use flatten::{
     flatten_to_disk, Flattening, FlatteningRepair, FLATTENING_MAX_ABS_MU, MIN_JACOBIAN_RATIO,
 };
 pub use matching::{match_landmarks, Matching, MATCHING_MAX_ABS_MU};
+pub use straighten::straightened;
 pub use targets::check_targets;

@@ -1,4 +1,5 @@
 pub mod bench;
+pub mod cohort;
 pub mod grid;
 pub mod inpaint;
 pub mod inspect;

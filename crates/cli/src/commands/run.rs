@@ -68,9 +68,7 @@ fn cortex(job: &bhf_cortex::CortexJob, config: &[u8]) -> Result<()> {
         bar.set_message(format!("subproblem {id} done in {seconds:.2} s"));
     });
     bar.finish_and_clear();
-    summary::emit(
-        outputs,
-        &summary?,
-        Some(&job.output_dir.join("summary.json")),
-    )
+    let summary = summary?;
+    let path = PathBuf::from(summary.outputs.last().expect("the summary is an output"));
+    summary::emit(outputs, &summary, Some(&path))
 }

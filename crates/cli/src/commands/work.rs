@@ -56,8 +56,9 @@ pub fn solve(args: &SolveArgs) -> Result<()> {
 
 pub fn assemble(args: &AssembleArgs) -> Result<()> {
     let mut outputs = OutputSet::new();
-    let (s, dir) = bhf_cortex::assemble_dir(&args.work, args.output_dir.as_deref(), &mut outputs)?;
-    summary::emit(outputs, &s, Some(&dir.join("summary.json")))
+    let (s, _) = bhf_cortex::assemble_dir(&args.work, args.output_dir.as_deref(), &mut outputs)?;
+    let path = PathBuf::from(s.outputs.last().expect("the summary is an output"));
+    summary::emit(outputs, &s, Some(&path))
 }
 
 #[derive(Debug, Args)]

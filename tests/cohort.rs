@@ -1,0 +1,224 @@
+//! `bhf cohort` on a test cohort of FreeSurfer subject folders made from the shipped fsaverage5
+//! hemispheres: as they are, moved, renumbered, and one broken on purpose.
+
+use super::{bhf, freesurfer_hemisphere, path_str};
+use std::path::Path;
+
+/// The cohort: sub-01 (fsaverage5, both hemispheres), sub-02 (both, white, pial and inflated
+/// moved by a smooth field of up to 0.3 mm), sub-03 (left only, its vertices renumbered
+/// backwards), sub-04 (a left white surface cut short: broken; the right one fine).
+fn test_cohort(dir: &Path) {
+    let bump = |p: [f64; 3]| {
+        [
+            p[0] + 0.3 * (0.11 * p[1]).sin(),
+            p[1] + 0.3 * (0.13 * p[2]).sin(),
+            p[2] + 0.3 * (0.07 * p[0]).sin(),
+        ]
+    };
+    let backwards: Vec<usize> = (0..10242).rev().collect();
+    for hemi in ["lh", "rh"] {
+        freesurfer_hemisphere(&dir.join("sub-01"), hemi, &|p| p, None);
+        freesurfer_hemisphere(&dir.join("sub-02"), hemi, &bump, None);
+        freesurfer_hemisphere(&dir.join("sub-04"), hemi, &|p| p, None);
+    }
+    freesurfer_hemisphere(&dir.join("03"), "lh", &|p| p, Some(&backwards));
+    let white = dir.join("sub-04/surf/lh.white");
+    let bytes = std::fs::read(&white).unwrap();
+    std::fs::write(&white, &bytes[..bytes.len() / 2]).unwrap();
+    // Not subjects: FreeSurfer's template folder and a folder without surf/.
+    std::fs::create_dir_all(dir.join("fsaverage/surf")).unwrap();
+    std::fs::create_dir_all(dir.join("notes")).unwrap();
+}
+
+#[test]
+fn a_cohort_runs_every_good_subject_and_names_the_broken_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let subjects = dir.path().join("subjects");
+    let out = dir.path().join("derivatives");
+    test_cohort(&subjects);
+    let (s, o) = (path_str(&subjects), path_str(&out));
+
+    let listed = bhf(&["cohort", s, o, "configs", "--hemi", "lh", "rh"]);
+    assert!(
+        listed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&listed.stderr)
+    );
+    let entries: serde_json::Value = serde_json::from_slice(&listed.stdout).unwrap();
+    let names: Vec<&str> = entries
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "sub-01_hemi-L",
+            "sub-01_hemi-R",
+            "sub-02_hemi-L",
+            "sub-02_hemi-R",
+            "sub-03_hemi-L",
+            "sub-03_hemi-R",
+            "sub-04_hemi-L",
+            "sub-04_hemi-R"
+        ]
+    );
+    // sub-03 has no right hemisphere: failed before it runs, the missing file named.
+    let no_rh = &entries[5];
+    assert_eq!(no_rh["status"], "failed");
+    assert!(
+        no_rh["error"]
+            .as_str()
+            .unwrap()
+            .contains("03/surf/rh.white"),
+        "{no_rh}"
+    );
+    let config = Path::new(entries[0]["config"].as_str().unwrap());
+    let written = std::fs::metadata(config).unwrap().modified().unwrap();
+    // The inputs of a plan: the subject's files, the landmark set, its sphere, the targets.
+    let inputs = entries[1]["inputs"].as_array().unwrap();
+    for end in [
+        "rh.white",
+        "rh.sulc",
+        "rh.cortex.label",
+        "landmarks.toml",
+        "sphere_right.gii.gz",
+        "targets.json",
+    ] {
+        assert!(
+            inputs.iter().any(|i| i.as_str().unwrap().ends_with(end)),
+            "{end}: {inputs:?}"
+        );
+    }
+
+    let run = bhf(&["--threads", "2", "cohort", s, o, "participant"]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success(), "a broken subject fails the run");
+    assert!(
+        stderr.contains("2 of 8 subject-hemispheres failed"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("sub-04_hemi-L") && stderr.contains("lh.white"),
+        "{stderr}"
+    );
+    // Configs already written are not rewritten (a workflow engine sees them unchanged).
+    assert_eq!(
+        std::fs::metadata(config).unwrap().modified().unwrap(),
+        written
+    );
+    for name in [
+        "sub-01_hemi-L",
+        "sub-01_hemi-R",
+        "sub-02_hemi-L",
+        "sub-02_hemi-R",
+        "sub-03_hemi-L",
+        "sub-04_hemi-R",
+    ] {
+        let subject = &name[..6];
+        let anat = out.join(subject).join("anat");
+        for file in [
+            "surface.vtp",
+            "space-disk_flat.vtp",
+            "space-disk_landmarks.vtp",
+            "landmarks.vtp",
+            "space-disk_flat.surf.gii",
+            "space-disk_flat.func.gii",
+            "space-disk_flat.png",
+            "qa.png",
+            "summary.json",
+        ] {
+            assert!(
+                anat.join(format!("{name}_{file}")).is_file(),
+                "{name}_{file}"
+            );
+        }
+        let summary: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(anat.join(format!("{name}_summary.json"))).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(
+            summary["map"]["distortion"]["white"]["flipped_faces"], 0,
+            "{name}"
+        );
+        assert!(
+            summary["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-6,
+            "{name}"
+        );
+        let p = &summary["provenance"];
+        assert_eq!(p["participant"], subject.trim_start_matches("sub-"));
+        assert_eq!(p["mirror"], name.ends_with('R'));
+        assert_eq!(p["hemi"], if name.ends_with('R') { "rh" } else { "lh" });
+        assert!(p["created"].as_str().unwrap().ends_with('Z'));
+        let inputs = p["inputs"].as_array().unwrap();
+        assert!(inputs
+            .iter()
+            .all(|i| i["sha256"].as_str().unwrap().len() == 64));
+    }
+    // The broken one wrote nothing but its record.
+    let broken = out.join("sub-04/anat/sub-04_hemi-L_summary.json");
+    assert!(!broken.exists());
+    let error = std::fs::read_to_string(out.join("sub-04/log/sub-04_hemi-L_error.txt")).unwrap();
+    assert!(error.contains("lh.white"), "{error}");
+    let description = std::fs::read_to_string(out.join("dataset_description.json")).unwrap();
+    assert!(description.contains("\"DatasetType\": \"derivative\""));
+
+    let group = bhf(&["cohort", s, o, "group"]);
+    let stderr = String::from_utf8_lossy(&group.stderr);
+    assert!(!group.status.success());
+    assert!(stderr.contains("sub-04_hemi-L (failed"), "{stderr}");
+    let table = std::fs::read_to_string(out.join("cohort.tsv")).unwrap();
+    let lines: Vec<&str> = table.lines().collect();
+    assert_eq!(lines.len(), 9, "{table}");
+    assert!(lines[0].starts_with("subject\themi\tstatus\tflag\tvertices\tmean_abs_mu"));
+    let row = |name: &str, hemi: &str| {
+        lines
+            .iter()
+            .find(|l| l.starts_with(&format!("{name}\t{hemi}\t")))
+            .unwrap()
+            .split('\t')
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(row("04", "lh")[2..4], ["failed", "fail"]);
+    assert_eq!(row("01", "lh")[2], "ok");
+    assert_eq!(row("01", "lh")[4], "10242");
+    // Figures rounded to what a person reads.
+    assert!(row("01", "rh")[5].len() <= 6, "{:?}", row("01", "rh"));
+    let report = std::fs::read_to_string(out.join("report.html")).unwrap();
+    for name in names {
+        assert!(report.contains(&format!("<tr id=\"{name}\">")), "{name}");
+    }
+    assert!(report.contains("Rules"));
+    assert!(out
+        .join("sub-01/figures/sub-01_hemi-L_qa_thumbnail.png")
+        .is_file());
+    let page = std::fs::read_to_string(out.join("sub-02.html")).unwrap();
+    assert!(page.contains("sub-02_hemi-L_qa.png") && page.contains("sha256"));
+}
+
+#[test]
+fn the_shipped_targets_are_what_bhf_targets_writes_for_the_landmark_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    let written = dir.path().join("targets.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bhf"))
+        .args([
+            "targets",
+            "configs/cortex_fsaverage5_named.toml",
+            "--output",
+        ])
+        .arg(&written)
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        std::fs::read(&written).unwrap() == std::fs::read(root.join("data/fsaverage5/targets.json")).unwrap(),
+        "data/fsaverage5/targets.json is stale: rewrite it with `bhf targets configs/cortex_fsaverage5_named.toml --output data/fsaverage5/targets.json`"
+    );
+}
