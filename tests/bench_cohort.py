@@ -6,8 +6,9 @@
 The cohort is tests/make_cohort.py's four subjects plus copies of sub-01, both hemispheres of
 each (sub-03's right one and sub-04's left one fail, as they should). Each row is one
 `bhf cohort … participant` (threads = jobs: one thread per job) and its `group` level;
-`bhf run` alone is the fastest of `--runs` runs of sub-01's left config on one thread. The
-overhead per hemisphere is the cohort's wall time × jobs / hemispheres − that.
+`bhf run` alone is the mean of the fastest of `--runs` runs of sub-01's left and right configs
+on one thread (most of the cohort are copies of sub-01). The overhead per hemisphere is the
+cohort's wall time × jobs / hemispheres − that.
 """
 
 import argparse
@@ -49,9 +50,14 @@ def main():
             group_seconds, _ = timed([str(BHF), "cohort", str(subjects), str(out), "group"])
             ok = sum(r["ok"] for r in report["runs"])
             rows.append((jobs, len(report["runs"]), ok, seconds, group_seconds))
-        config = work / "out-1" / "sub-01" / "log" / "sub-01_hemi-L_config.toml"
-        alone = min(timed([str(BHF), "--threads", "1", "run", str(config)])[0] for _ in range(args.runs))
-        print(f"bhf run alone (sub-01 left, 1 thread, best of {args.runs}): {alone:.2f} s")
+        best = {}
+        for side in "LR":
+            config = work / "out-1" / "sub-01" / "log" / f"sub-01_hemi-{side}_config.toml"
+            best[side] = min(timed([str(BHF), "--threads", "1", "run", str(config)])[0]
+                             for _ in range(args.runs))
+        alone = (best["L"] + best["R"]) / 2
+        print(f"bhf run alone, 1 thread, best of {args.runs}: sub-01 left {best['L']:.2f} s, "
+              f"right {best['R']:.2f} s (mirrored, to the left targets), mean {alone:.2f} s")
         print("| jobs | hemispheres | ok | participant s | s per hemisphere | overhead per hemisphere | group s |")
         print("|---|---|---|---|---|---|---|")
         for jobs, count, ok, seconds, group_seconds in rows:

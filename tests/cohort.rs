@@ -222,3 +222,64 @@ fn the_shipped_targets_are_what_bhf_targets_writes_for_the_landmark_set() {
         "data/fsaverage5/targets.json is stale: rewrite it with `bhf targets configs/cortex_fsaverage5_named.toml --output data/fsaverage5/targets.json`"
     );
 }
+
+/// A shipped config with its data paths made absolute and `edit` applied, in `dir`.
+fn edited_config(dir: &Path, name: &str, edit: &dyn Fn(String) -> String) -> std::path::PathBuf {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let text = std::fs::read_to_string(format!("{root}/configs/{name}"))
+        .unwrap()
+        .replace("\"data/", &format!("\"{root}/data/"));
+    let text = with_output_dir(&text, &dir.join("out"));
+    let path = dir.join(name);
+    std::fs::write(&path, edit(text)).unwrap();
+    path
+}
+
+fn with_output_dir(text: &str, out: &Path) -> String {
+    text.lines()
+        .map(|l| {
+            if l.starts_with("output_dir = ") {
+                format!("output_dir = \"{}\"", path_str(out))
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+        + "\n"
+}
+
+#[test]
+fn wrong_inputs_are_caught_before_the_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    // A right hemisphere given the (left) shipped targets without `mirror`.
+    let unmirrored = edited_config(dir.path(), "cortex_fsaverage5_right_named.toml", &|t| {
+        t.replace("mirror = true\n", "").replace(
+            "targets = \"out/targets_fsaverage5.json\"",
+            &format!("targets = \"{root}/data/fsaverage5/targets.json\""),
+        )
+    });
+    super::assert_fails_with(
+        &["run", path_str(&unmirrored)],
+        &[
+            "targets.json",
+            "left hemisphere",
+            "right one",
+            "mirror = true",
+        ],
+    );
+    // White and pial of different hemispheres (same vertex count).
+    let swapped = edited_config(dir.path(), "cortex_fsaverage5.toml", &|t| {
+        t.replace("pial_left.gii.gz", "pial_right.gii.gz")
+    });
+    super::assert_fails_with(
+        &["run", path_str(&swapped)],
+        &[
+            "pial_right.gii.gz",
+            "does not lie just outside",
+            "white_left.gii.gz",
+        ],
+    );
+    assert!(!dir.path().join("out").exists());
+}

@@ -71,15 +71,22 @@ pub struct GroupOutcome {
     pub files: Vec<PathBuf>,
 }
 
-/// The flags' thresholds, from the cohort's own figures.
+/// The flags' thresholds, from the cohort's own figures, per hemisphere (a mirrored right
+/// hemisphere sent to a left one's targets moves its curves farther: its figures are another
+/// population).
 #[derive(Debug, Clone, Serialize)]
 pub struct Rules {
     pub max_landmark_error: f64,
-    /// The robust spread of mean |μ| and of mean |ln area ratio| over the rows that ran:
-    /// median and median absolute deviation (× 1.4826, the standard deviation of a normal
-    /// sample); a row above median + [`SPREADS`] × that (and at least [`RELATIVE_FLOOR`] ×
-    /// the median above it) is flagged `warn`. Absent with fewer than
-    /// [`MIN_ROWS_FOR_SPREAD`] rows.
+    /// By hemisphere (`lh`, `rh`).
+    pub hemis: std::collections::BTreeMap<&'static str, HemiRules>,
+}
+
+/// The robust spread of mean |μ| and of mean |ln area ratio| over one hemisphere's rows that
+/// ran: median and median absolute deviation (× 1.4826, the standard deviation of a normal
+/// sample); a row above median + [`SPREADS`] × that (and at least [`RELATIVE_FLOOR`] × the
+/// median above it) is flagged `warn`. Absent with fewer than [`MIN_ROWS_FOR_SPREAD`] rows.
+#[derive(Debug, Clone, Serialize)]
+pub struct HemiRules {
     pub mean_abs_mu: Option<Spread>,
     pub mean_abs_log_area: Option<Spread>,
 }
@@ -252,8 +259,12 @@ fn round(x: f64, digits: i32) -> f64 {
 
 /// The cohort's thresholds.
 fn rules(rows: &[Row]) -> Rules {
-    let spread = |pick: fn(&Row) -> Option<f64>| {
-        let mut values: Vec<f64> = rows.iter().filter_map(pick).collect();
+    let spread = |hemi: &str, pick: fn(&Row) -> Option<f64>| {
+        let mut values: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.hemi == hemi)
+            .filter_map(pick)
+            .collect();
         if values.len() < MIN_ROWS_FOR_SPREAD {
             return None;
         }
@@ -268,8 +279,17 @@ fn rules(rows: &[Row]) -> Rules {
     };
     Rules {
         max_landmark_error: MAX_LANDMARK_ERROR,
-        mean_abs_mu: spread(|r| r.mean_abs_mu),
-        mean_abs_log_area: spread(|r| r.mean_abs_log_area),
+        hemis: ["lh", "rh"]
+            .into_iter()
+            .filter(|h| rows.iter().any(|r| r.hemi == *h))
+            .map(|h| {
+                let rules = HemiRules {
+                    mean_abs_mu: spread(h, |r| r.mean_abs_mu),
+                    mean_abs_log_area: spread(h, |r| r.mean_abs_log_area),
+                };
+                (h, rules)
+            })
+            .collect(),
     }
 }
 
@@ -310,11 +330,16 @@ fn flag(row: &mut Row, rules: &Rules) {
             &mut reasons,
         );
     }
+    let hemi = rules.hemis.get(row.hemi);
     for (value, spread, what) in [
-        (row.mean_abs_mu, rules.mean_abs_mu, "mean |mu|"),
+        (
+            row.mean_abs_mu,
+            hemi.and_then(|h| h.mean_abs_mu),
+            "mean |mu|",
+        ),
         (
             row.mean_abs_log_area,
-            rules.mean_abs_log_area,
+            hemi.and_then(|h| h.mean_abs_log_area),
             "mean |ln area ratio|",
         ),
     ] {
@@ -323,8 +348,8 @@ fn flag(row: &mut Row, rules: &Rules) {
                 say(
                     Flag::Warn,
                     format!(
-                        "{what} {v} above the cohort's {:.4} (median + 3 robust SD)",
-                        s.above
+                        "{what} {v} above the cohort's {} threshold {:.4}",
+                        row.hemi, s.above
                     ),
                     &mut reasons,
                 );
@@ -368,7 +393,7 @@ fn tsv(rows: &[Row]) -> String {
             num(r.max_abs_mu),
             num(r.mean_abs_log_area),
             r.folded_faces.map_or_else(na, |x| x.to_string()),
-            r.landmark_error.map_or_else(na, |x| format!("{x:.1e}")),
+            r.landmark_error.map_or_else(na, distance),
             r.convex_fallback.map_or_else(na, |x| x.to_string()),
             num(r.seconds),
             num(r.peak_mb),
@@ -385,6 +410,15 @@ fn tsv(rows: &[Row]) -> String {
         out += &(cells.join("\t") + "\n");
     }
     out
+}
+
+/// A landmark's distance from its target as a person reads it: `0`, or two digits.
+pub fn distance(x: f64) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else {
+        format!("{x:.1e}")
+    }
 }
 
 /// Text safe in one TSV cell.

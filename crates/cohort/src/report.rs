@@ -3,7 +3,9 @@
 //! flag and why — sortable by any column; and a page per subject, as fMRIPrep writes one,
 //! with both hemispheres' full QA pages, flat maps, errors and provenance.
 
-use crate::group::{Flag, Row, Rules, Spread, MIN_ROWS_FOR_SPREAD, RELATIVE_FLOOR, SPREADS};
+use crate::group::{
+    distance, Flag, Row, Rules, Spread, MIN_ROWS_FOR_SPREAD, RELATIVE_FLOOR, SPREADS,
+};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -53,7 +55,7 @@ pub fn report_page(rows: &[Row], rules: &Rules, subjects_dir: &Path) -> String {
     let _ = write!(
         html,
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>bhf-stitch cohort report</title><style>{STYLE}</style></head><body>\n\
-<h1>bhf-stitch cohort report</h1>\n<p>{} subject-hemispheres of <code>{}</code>: <span class=\"pass\">&nbsp;{} pass&nbsp;</span> <span class=\"warn\">&nbsp;{} warn&nbsp;</span> <span class=\"fail\">&nbsp;{} fail&nbsp;</span>. Figures of each final map against its white surface. Click a header to sort; a thumbnail opens the subject's page. bhf-stitch {}.</p>\n",
+<h1>bhf-stitch cohort report</h1>\n<p>{} subject-hemispheres of <code>{}</code>: <span class=\"pass\">&nbsp;{} pass&nbsp;</span> <span class=\"warn\">&nbsp;{} warn&nbsp;</span> <span class=\"fail\">&nbsp;{} fail&nbsp;</span>. Figures of each final map against its white surface. Worst first; click a header to sort; a thumbnail opens the subject's page. bhf-stitch {}.</p>\n",
         rows.len(),
         esc(&subjects_dir.display().to_string()),
         count(Flag::Pass),
@@ -63,7 +65,10 @@ pub fn report_page(rows: &[Row], rules: &Rules, subjects_dir: &Path) -> String {
     );
     html += &rules_box(rules);
     html += "<table id=\"cohort\"><thead><tr><th class=\"t\">QA page</th><th class=\"t\">subject</th><th class=\"t\">hemi</th><th>flag</th><th class=\"t\">status</th><th>vertices</th><th>mean |&mu;|</th><th>max |&mu;|</th><th>mean |ln area ratio|</th><th>folded faces</th><th>landmark error</th><th>seconds</th><th>peak MB</th><th class=\"t\">why</th></tr></thead><tbody>\n";
-    for r in rows {
+    // Worst first: what a person has to look at is at the top.
+    let mut order: Vec<&Row> = rows.iter().collect();
+    order.sort_by(|a, b| b.flag.cmp(&a.flag).then(a.name.cmp(&b.name)));
+    for r in order {
         html += &table_row(r);
     }
     html += "</tbody></table>\n<p class=\"muted\" id=\"loaded\"></p>\n<script>";
@@ -74,22 +79,25 @@ pub fn report_page(rows: &[Row], rules: &Rules, subjects_dir: &Path) -> String {
 
 /// The rules, with the cohort's thresholds.
 fn rules_box(rules: &Rules) -> String {
-    let spread = |s: Option<Spread>, what: &str| {
+    let spread = |s: Option<Spread>, what: &str, hemi: &str| {
         match s {
         Some(s) => format!(
-            "<li><b>warn</b>: {what} above {:.4}: the cohort's median {:.4} plus {SPREADS} &times; its robust SD {:.4} (1.4826 &times; median absolute deviation), or plus {:.0} % of the median if that is more</li>",
+            "<li><b>warn</b> ({hemi}): {what} above {:.4}: the {hemi} median {:.4} plus {SPREADS} &times; its robust SD {:.4} (1.4826 &times; median absolute deviation), or plus {:.0} % of the median if that is more</li>",
             s.above, s.median, s.scale, 100.0 * RELATIVE_FLOOR
         ),
         None => format!(
-            "<li>{what}: no cohort rule with fewer than {MIN_ROWS_FOR_SPREAD} hemispheres that ran</li>"
+            "<li>{what} ({hemi}): no cohort rule with fewer than {MIN_ROWS_FOR_SPREAD} hemispheres that ran</li>"
         ),
     }
     };
+    let mut items = String::new();
+    for (hemi, r) in &rules.hemis {
+        items += &spread(r.mean_abs_mu, "mean |&mu;|", hemi);
+        items += &spread(r.mean_abs_log_area, "mean |ln area ratio|", hemi);
+    }
     format!(
-        "<div class=\"rules\"><b>Rules</b><ul><li><b>fail</b>: the job failed or has not run; any folded face; a landmark more than {:.0e} from its target</li>{}{}<li><b>pass</b>: none of these</li></ul></div>\n",
-        rules.max_landmark_error,
-        spread(rules.mean_abs_mu, "mean |&mu;|"),
-        spread(rules.mean_abs_log_area, "mean |ln area ratio|")
+        "<div class=\"rules\"><b>Rules</b> (each hemisphere against its own kind: a mirrored right one sent to the left targets moves its curves farther)<ul><li><b>fail</b>: the job failed or has not run; any folded face; a landmark more than {:.0e} from its target</li>{items}<li><b>pass</b>: none of these</li></ul></div>\n",
+        rules.max_landmark_error
     )
 }
 
@@ -122,7 +130,7 @@ fn table_row(r: &Row) -> String {
         num(r.max_abs_mu),
         num(r.mean_abs_log_area),
         r.folded_faces.map_or_else(na, |x| x.to_string()),
-        r.landmark_error.map_or_else(na, |x| format!("{x:.1e}")),
+        r.landmark_error.map_or_else(na, distance),
         num(r.seconds),
         num(r.peak_mb),
         why.join("<br>")
