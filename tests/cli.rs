@@ -874,6 +874,40 @@ fn plan_solve_assemble_refuse_bad_work_files_by_name() {
         &["assemble", path_str(&work), "--output-dir", path_str(&out)],
         &["solutions/1.bin", "another plan"],
     );
+    // Solutions of the right plan, checksums valid, contents wrong: a vertex far out of
+    // range, a vertex left out.
+    assert!(bhf(&[
+        "solve",
+        path_str(&work.join("units/1.bin")),
+        "--output",
+        path_str(&work.join("solutions/1.bin")),
+    ])
+    .status
+    .success());
+    let good = std::fs::read(work.join("solutions/0.bin")).unwrap();
+    let (id, solution): (_, bhf_stitch::LocalSolution) =
+        bhf_stitch::codec::decode(&good, bhf_stitch::codec::Kind::Solution).unwrap();
+    let far = {
+        let mut s = solution.clone();
+        s.values[0].0 = 1_000_000_000;
+        s
+    };
+    let short = {
+        let mut s = solution.clone();
+        s.values.pop();
+        s
+    };
+    for (altered, expect) in [
+        (far, "gives vertex 1000000000, which is not in its region"),
+        (short, "of its region's"),
+    ] {
+        let bytes = bhf_stitch::codec::encode(bhf_stitch::codec::Kind::Solution, &id, &altered);
+        std::fs::write(work.join("solutions/0.bin"), bytes).unwrap();
+        assert_fails_with(
+            &["assemble", path_str(&work), "--output-dir", path_str(&out)],
+            &["subproblem 0", expect],
+        );
+    }
     assert!(!out.exists(), "nothing written");
 }
 
@@ -1639,6 +1673,49 @@ fn shared_targets_put_both_hemispheres_curves_at_the_same_places() {
         ],
         &["short.func.gii", "100 values", "10242"],
     );
+    // A summary that claims 10^13 surface vertices: refused before anything is allocated.
+    let huge = dir.path().join("huge");
+    std::fs::create_dir_all(&huge).unwrap();
+    std::fs::copy(a.join("flat.vtp"), huge.join("flat.vtp")).unwrap();
+    let mut summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
+    summary["surface_vertices"] = serde_json::json!(10_000_000_000_000u64);
+    std::fs::write(huge.join("summary.json"), summary.to_string()).unwrap();
+    assert_fails_with(
+        &[
+            "resample",
+            "--from",
+            path_str(&a),
+            "--to",
+            path_str(&huge),
+            "--data",
+            path_str(&curv),
+            "--output",
+            path_str(&there),
+        ],
+        &["huge/summary.json", "10000000000000", "does not fit"],
+    );
+    // NaN in the data is told apart from the medial wall.
+    let holes = dir.path().join("holes.func.gii");
+    let with_nan: Vec<f64> = original
+        .iter()
+        .enumerate()
+        .map(|(v, &x)| if v % 7 == 0 { f64::NAN } else { x })
+        .collect();
+    bhf_io::write_gifti_data(&holes, &[bhf_io::DataArray::new("x", 1, with_nan)], 10242).unwrap();
+    let told = bhf_ok(&[
+        "resample",
+        "--from",
+        path_str(&a),
+        "--to",
+        path_str(&a),
+        "--data",
+        path_str(&holes),
+        "--output",
+        path_str(&there),
+    ]);
+    assert_eq!(told["medial_wall_vertices"], 10242 - 9970);
+    assert!(told["not_a_number_vertices"].as_u64().unwrap() >= 9970 / 7);
     let partial = dir.path().join("partial.json");
     let mut t: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&targets).unwrap()).unwrap();

@@ -203,6 +203,13 @@ fn bad_inputs_are_refused_by_file_with_nothing_written() {
         &["true frame 2", "10×10"],
     );
     refuse(d, e, "frame1", b"not a png", &["not a readable PNG"]);
+    // A small file that declares 10^10 pixels: refused before its buffer is allocated.
+    let mut huge = png(1, 1, [0; 3]);
+    huge[16..20].copy_from_slice(&100_000u32.to_be_bytes());
+    huge[20..24].copy_from_slice(&100_000u32.to_be_bytes());
+    let crc = crc32fast::hash(&huge[12..29]);
+    huge[29..33].copy_from_slice(&crc.to_be_bytes());
+    refuse(d, e, "frame1", &huge, &["100000 × 100000 pixels"]);
     refuse(
         d,
         e,

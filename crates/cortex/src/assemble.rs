@@ -6,7 +6,7 @@ use crate::prepare::Prepared;
 use anyhow::{bail, Result};
 use bhf_inpaint::{Initialization, PhaseSeconds};
 use bhf_mesh::{map_quality, MapQuality, TriMesh, C64};
-use bhf_stitch::{assemble_with, set_up_bands, BandSetup, LocalSolution};
+use bhf_stitch::{assemble_with, check_solutions, set_up_bands, BandSetup, LocalSolution};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -85,6 +85,7 @@ pub fn assemble_map(
     bands: Vec<Option<BandSetup>>,
     solutions: &[LocalSolution],
 ) -> Result<Outcome> {
+    check_solutions(&prepared.faces, &prepared.plan, solutions)?;
     let uv = prepared.uv();
     let assembly = assemble_with(&uv, &prepared.plan, solutions, &bands)?;
     drop(bands);

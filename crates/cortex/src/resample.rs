@@ -30,6 +30,10 @@ pub struct DiskMap {
     pub surface_vertices: usize,
 }
 
+/// At most this many surface vertices per disk vertex in a main job's output (the cut keeps
+/// far more than a sixteenth of a hemisphere).
+const MAX_SURFACE_PER_DISK_VERTEX: usize = 16;
+
 /// The disk map of a main job's output folder (`flat.vtp` and `summary.json`).
 pub fn read_disk_map(dir: &Path, kind: DiskMapKind) -> Result<DiskMap> {
     let flat_path = dir.join("flat.vtp");
@@ -48,7 +52,7 @@ pub fn read_disk_map(dir: &Path, kind: DiskMapKind) -> Result<DiskMap> {
         flat.point_array(name)
             .with_context(|| format!("{}: no point array `{name}`", shown(&flat_path)))
     };
-    let uv = match kind {
+    let uv: Vec<C64> = match kind {
         DiskMapKind::Final => flat.points.iter().map(|p| C64::new(p[0], p[1])).collect(),
         DiskMapKind::Flattening => {
             let a = array("flattening")?;
@@ -57,11 +61,38 @@ pub fn read_disk_map(dir: &Path, kind: DiskMapKind) -> Result<DiskMap> {
                 .collect()
         }
     };
-    let surface_vertex: Vec<usize> = array("surface_vertex")?
+    if let Some(k) = uv
+        .iter()
+        .position(|z| !(z.re.is_finite() && z.im.is_finite()))
+    {
+        bail!(
+            "{}: the disk position of vertex {k} is not finite",
+            shown(&flat_path)
+        );
+    }
+    // A main job keeps most of its surface: a count far beyond the disk's vertices is not a
+    // summary of this output (and would be allocated below).
+    if surface_vertices < uv.len() || surface_vertices > MAX_SURFACE_PER_DISK_VERTEX * uv.len() {
+        bail!(
+            "{}: `surface_vertices` {surface_vertices} does not fit the {} vertices of {}",
+            shown(&summary_path),
+            uv.len(),
+            shown(&flat_path)
+        );
+    }
+    let ids = array("surface_vertex")?;
+    if let Some(k) = ids
         .values
         .iter()
-        .map(|&v| v as usize)
-        .collect();
+        .position(|&v| !(v >= 0.0 && v.fract() == 0.0))
+    {
+        bail!(
+            "{}: `surface_vertex` of vertex {k} is {}, not a vertex id",
+            shown(&flat_path),
+            ids.values[k]
+        );
+    }
+    let surface_vertex: Vec<usize> = ids.values.iter().map(|&v| v as usize).collect();
     if let Some(&v) = surface_vertex.iter().find(|&&v| v >= surface_vertices) {
         bail!(
             "{}: surface vertex {v} is beyond the {surface_vertices} of its summary",
@@ -85,6 +116,8 @@ pub struct Resampling {
     pub vertices: usize,
     /// Target vertices outside the cut (medial wall): NaN.
     pub medial_wall_vertices: usize,
+    /// Target vertices inside the cut whose value is NaN (NaN in the data around them).
+    pub not_a_number_vertices: usize,
     /// Target vertices outside every source triangle (on the circle's edge), given the value
     /// of the nearest source vertex.
     pub nearest_vertex_fallbacks: usize,
@@ -137,7 +170,12 @@ pub fn resample(from: &DiskMap, to: &DiskMap, data: &[f64]) -> Result<Resampling
         });
     }
     Ok(Resampling {
-        medial_wall_vertices: values.iter().filter(|v| v.is_nan()).count(),
+        medial_wall_vertices: to.surface_vertices - to.surface_vertex.len(),
+        not_a_number_vertices: to
+            .surface_vertex
+            .iter()
+            .filter(|&&v| values[v].is_nan())
+            .count(),
         vertices: to.surface_vertices,
         nearest_vertex_fallbacks: fallbacks,
         values,

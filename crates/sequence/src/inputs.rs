@@ -124,6 +124,10 @@ pub fn load(sources: &Sources) -> Result<Inputs> {
     })
 }
 
+/// The most pixels a frame may have (10,000 × 10,000): its buffer is allocated before the
+/// pixels are read, and a 74-byte file may declare 10^10 of them.
+const MAX_PIXELS: u64 = 100_000_000;
+
 /// Decodes a PNG of any colour type and bit depth to 8-bit RGB (grey is repeated, alpha
 /// ignored, 16-bit samples keep their high byte).
 pub fn decode_png(source: &Source) -> Result<Image> {
@@ -131,6 +135,13 @@ pub fn decode_png(source: &Source) -> Result<Image> {
     let mut decoder = png::Decoder::new(std::io::Cursor::new(&source.bytes));
     decoder.set_transformations(png::Transformations::normalize_to_color8());
     let mut reader = decoder.read_info().map_err(fail)?;
+    let (w, h) = (reader.info().width as u64, reader.info().height as u64);
+    if w * h > MAX_PIXELS {
+        bail!(
+            "{}: the PNG declares {w} × {h} pixels; a frame may have at most {MAX_PIXELS}",
+            source.name
+        );
+    }
     let mut buffer = vec![
         0;
         reader

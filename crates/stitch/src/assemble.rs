@@ -25,6 +25,8 @@ pub enum StitchError {
     Inpaint(usize, InpaintError),
     #[error("subproblem {0} has no solution")]
     MissingSolution(usize),
+    #[error("the solution of subproblem {0} {1}")]
+    BadSolution(usize, String),
 }
 
 /// The global map and how it was made.
@@ -174,6 +176,56 @@ fn solution_of_each<'a>(
                 .ok_or(StitchError::MissingSolution(sub.id))
         })
         .collect()
+}
+
+/// Each solution holds a finite value for every vertex of its subproblem's region (the
+/// vertices of `faces[t]` for its `region_faces`) and for no other: a solution file that
+/// passed its checksum may still come from a broken or altered solver.
+pub fn check_solutions(
+    faces: &[[usize; 3]],
+    plan: &Plan,
+    solutions: &[LocalSolution],
+) -> Result<(), StitchError> {
+    for (sub, solution) in plan
+        .subproblems
+        .iter()
+        .zip(solution_of_each(plan, solutions)?)
+    {
+        let bad = |why: String| StitchError::BadSolution(sub.id, why);
+        let mut region: Vec<usize> = sub
+            .region_faces
+            .iter()
+            .filter_map(|&t| faces.get(t))
+            .flatten()
+            .copied()
+            .collect();
+        region.sort_unstable();
+        region.dedup();
+        let mut given: Vec<usize> = solution.values.iter().map(|&(v, _)| v).collect();
+        given.sort_unstable();
+        if given.windows(2).any(|w| w[0] == w[1]) {
+            return Err(bad("gives a vertex twice".into()));
+        }
+        if given != region {
+            let stray = given.iter().find(|v| region.binary_search(v).is_err());
+            return Err(bad(match stray {
+                Some(v) => format!("gives vertex {v}, which is not in its region"),
+                None => format!(
+                    "gives {} of its region's {} vertices",
+                    given.len(),
+                    region.len()
+                ),
+            }));
+        }
+        if let Some((v, _)) = solution
+            .values
+            .iter()
+            .find(|(_, [x, y])| !(x.is_finite() && y.is_finite()))
+        {
+            return Err(bad(format!("gives vertex {v} a value that is not finite")));
+        }
+    }
+    Ok(())
 }
 
 /// A band and the faces around it, as a mesh of its own, with the band unknown.

@@ -17,7 +17,8 @@ mod plan;
 mod unit;
 
 pub use assemble::{
-    assemble, assemble_with, set_up_bands, Assembly, BandInpainting, BandSetup, StitchError,
+    assemble, assemble_with, check_solutions, set_up_bands, Assembly, BandInpainting, BandSetup,
+    StitchError,
 };
 pub use plan::{plan, Plan, PlanError, Subproblem, CORE_FRACTION, REACH_PER_DISPLACEMENT};
 pub use unit::{
