@@ -299,6 +299,17 @@ fn config_and_usage_errors_are_one_line() {
         assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
         assert!(stderr.contains("see bhf --help"), "{stderr}");
     }
+    // The one line still names what is missing or what was meant.
+    for (args, expect) in [
+        (&["run"][..], "<CONFIG>"),
+        (&["plan", "x.toml"], "--work"),
+        (&["runn"], "a similar subcommand exists: 'run'"),
+    ] {
+        let out = bhf(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(stderr.contains(expect), "{args:?}: {stderr}");
+    }
 }
 
 #[test]

@@ -28,8 +28,28 @@ fn usage_error(err: &clap::Error) -> ExitCode {
         let _ = err.print();
         return ExitCode::from(if err.use_stderr() { 2 } else { 0 });
     }
-    let text = err.render().to_string();
-    let first = text.lines().next().unwrap_or("invalid arguments");
-    eprintln!("{first} (see bhf --help)");
+    eprintln!(
+        "{} (see bhf --help)",
+        one_line_usage(&err.render().to_string())
+    );
     ExitCode::from(2)
+}
+
+/// clap's usage error on one line: its first line, with what the lines below it name (the
+/// missing arguments, a similar subcommand or value) but not the usage block.
+fn one_line_usage(text: &str) -> String {
+    let mut lines = text.lines();
+    let mut line = lines.next().unwrap_or("invalid arguments").to_string();
+    for more in lines {
+        let more = more.trim();
+        if more.starts_with("Usage:") || more.starts_with("For more information") {
+            break;
+        }
+        if more.is_empty() {
+            continue;
+        }
+        line.push_str(if line.ends_with(':') { " " } else { "; " });
+        line.push_str(more);
+    }
+    line
 }
