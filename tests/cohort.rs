@@ -281,5 +281,55 @@ fn wrong_inputs_are_caught_before_the_work() {
             "white_left.gii.gz",
         ],
     );
+    // A landmark set with a curve of three end points, or its axis on its centre.
+    let data = Path::new(root).join("data/fsaverage5");
+    for name in ["sphere_left.gii.gz", "sphere_right.gii.gz"] {
+        std::fs::copy(data.join(name), dir.path().join(name)).unwrap();
+    }
+    let set = std::fs::read_to_string(data.join("landmarks.toml")).unwrap();
+    for (edit, expect) in [
+        (
+            ("lh = [4019, 4535]", "lh = [4019, 4535, 17]"),
+            &["landmarks.toml", "two end points, not 3"][..],
+        ),
+        (
+            ("axis = { lh = 6201,", "axis = { lh = 2939,"),
+            &["`centre` and `axis` are both vertex 2939 on lh"][..],
+        ),
+    ] {
+        std::fs::write(
+            dir.path().join("landmarks.toml"),
+            set.replace(edit.0, edit.1),
+        )
+        .unwrap();
+        let config = edited_config(dir.path(), "cortex_fsaverage5_named.toml", &|t| {
+            t.replace(
+                &format!("{root}/data/fsaverage5/landmarks.toml"),
+                path_str(&dir.path().join("landmarks.toml")),
+            )
+        });
+        super::assert_fails_with(&["run", path_str(&config)], expect);
+    }
+    // NaN in a medial-wall mask.
+    let mask = dir.path().join("mask.func.gii");
+    let mut values = vec![0.0; 10242];
+    values[17] = f64::NAN;
+    bhf_io::write_gifti_data(&mask, &[bhf_io::DataArray::new("wall", 1, values)], 10242).unwrap();
+    let masked = edited_config(dir.path(), "cortex_fsaverage5.toml", &|t| {
+        t.lines()
+            .map(|l| {
+                if l.starts_with("medial_wall = ") {
+                    format!("medial_wall = {{ mask = \"{}\" }}", path_str(&mask))
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    });
+    super::assert_fails_with(
+        &["run", path_str(&masked)],
+        &["mask.func.gii", "vertex 17", "not a number"],
+    );
     assert!(!dir.path().join("out").exists());
 }

@@ -616,6 +616,16 @@ fn read_medial_wall(wall: &MedialWall) -> Result<WallData> {
 /// Per-vertex flags of the medial wall: thickness 0, a non-zero mask, or outside the cortex
 /// label.
 fn wall_mask(wall: &MedialWall, data: WallData, count: usize) -> Result<Vec<bool>> {
+    if let (MedialWall::Thickness(path) | MedialWall::Mask(path), WallData::Values(v)) =
+        (wall, &data)
+    {
+        if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+            bail!(
+                "{}: the value at vertex {k} is not a number: a medial-wall mask or thickness must be finite everywhere",
+                shown(path)
+            );
+        }
+    }
     match (wall, data) {
         (MedialWall::Thickness(path), WallData::Values(v)) => Ok(with_count(path, v, count)?
             .into_iter()

@@ -45,8 +45,22 @@ impl<T: Clone> PerHemi<T> {
 #[serde(deny_unknown_fields)]
 pub struct NamedCurve {
     pub name: String,
+    #[serde(deserialize_with = "two_ends")]
     pub lh: [usize; 2],
+    #[serde(deserialize_with = "two_ends")]
     pub rh: [usize; 2],
+}
+
+/// A curve's two end points: a list of exactly two vertex ids (TOML's reader would fill a
+/// pair from the first two of a longer list and drop the rest without a word).
+fn two_ends<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[usize; 2], D::Error> {
+    let ends = Vec::<usize>::deserialize(d)?;
+    <[usize; 2]>::try_from(ends.as_slice()).map_err(|_| {
+        serde::de::Error::custom(format!(
+            "a curve has two end points, not {} ({ends:?})",
+            ends.len()
+        ))
+    })
 }
 
 impl NamedCurve {
@@ -70,6 +84,16 @@ pub fn read_landmark_set(path: &Path) -> Result<LandmarkSet> {
     set.spheres.rh = dir.join(&set.spheres.rh);
     if set.curves.is_empty() {
         bail!("{}: the landmark set names no curve", shown(path));
+    }
+    if let (Some(c), Some(a)) = (&set.centre, &set.axis) {
+        for (hemi, c, a) in [("lh", c.lh, a.lh), ("rh", c.rh, a.rh)] {
+            if c == a {
+                bail!(
+                    "{}: `centre` and `axis` are both vertex {c} on {hemi}: the axis must be another vertex (it turns the disk)",
+                    shown(path)
+                );
+            }
+        }
     }
     Ok(set)
 }
