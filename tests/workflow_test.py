@@ -1,19 +1,30 @@
-"""The Snakemake workflow, tested end to end on the shipped hemispheres (run from the repository
-root, after `cargo build --release`, with Snakemake installed):
+"""The Snakemake workflow, tested end to end on a small FreeSurfer cohort (run from the
+repository root, after `cargo build --release`, with Snakemake installed):
 
-    python3 tests/workflow_test.py local     # --cores 2; a second run does nothing; resume
+    python3 tests/workflow_test.py local     # --cores 2: isolation, reruns, resume
     python3 tests/workflow_test.py slurm     # --profile workflows/profiles/slurm (a running cluster)
 
-Each run's outputs must be the same bytes as `bhf run` writes for the same configs (the
-summaries equal but for their timings). `local` also kills a run during its solves and checks
-that the rerun runs only the jobs that were missing. Everything goes under target/workflow-test.
+The cohort is tests/make_cohort.py's (fsaverage5 written as FreeSurfer subjects with nibabel):
+sub-01, sub-02 (moved by up to 0.3 mm), sub-03 (left hemisphere only: its right one cannot be
+set up) and sub-04 (its lh.white cut short: its left plan fails). The workflow's outputs must
+be the bytes `bhf cohort SUBJECTS_DIR OUTPUT_DIR participant` writes for the same subjects
+(summaries equal but for their timings and creation time), and the cohort table must name the
+two broken hemispheres. `local` also checks what each later run reruns (nothing; only a fixed
+subject; only an added subject; only the hemisphere whose lh.sulc changed; each with the group
+step) and kills a run during its solves, after which the rerun must run only the jobs that
+had not finished. Snakemake runs from the test's folder, not the repository, with bhf found on
+PATH and the config's paths relative. Everything goes under target/workflow-test. BHF=PATH
+(a file named bhf) tests another build than target/release/bhf.
 """
 
+import csv
 import json
 import os
 import re
+import shlex
 import shutil
 import signal
+import struct
 import subprocess
 import sys
 import time
@@ -21,185 +32,331 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 TEST = ROOT / "target" / "workflow-test"
-BHF = ROOT / "target" / "release" / "bhf"
+BHF = Path(os.environ.get("BHF", ROOT / "target" / "release" / "bhf"))
+SNAKEFILE = ROOT / "workflows" / "Snakefile"
 SNAKEMAKE = Path(os.environ.get("SNAKEMAKE", ROOT / "target" / "workflow-venv" / "bin" / "snakemake"))
-CONFIGS = ["configs/cortex_fsaverage5.toml", "configs/cortex_fsaverage5_right.toml"]
-OUTPUTS = ["surface.vtp", "flat.vtp", "landmarks.vtp", "landmarks_3d.vtp", "flat.surf.gii", "flat.func.gii",
-           "flat.png", "qa.png", "summary.json"]
 SLURM = [
-    "--profile", "workflows/profiles/slurm", "--cores", "2",
+    "--profile", str(ROOT / "workflows" / "profiles" / "slurm"), "--cores", "2",
     "--slurm-status-command", "squeue",
     "--slurm-init-seconds-before-status-checks", "2",
     "--seconds-between-status-checks", "2",
 ]
+# The hemispheres tests/make_cohort.py's cohort can run, and the two it cannot.
+GOOD = ["sub-01_hemi-L", "sub-01_hemi-R", "sub-02_hemi-L", "sub-02_hemi-R", "sub-03_hemi-L",
+        "sub-04_hemi-R"]
+BROKEN = {"sub-03_hemi-R": "missing", "sub-04_hemi-L": "truncated"}
+STAGES = ["plan", "solve", "assemble"]
 
 
 def fail(message):
     sys.exit(f"workflow test: {message}")
 
 
-def copy_configs(folder, configs, edit=lambda text: text):
-    """The configs with their output_dir moved under `folder`; returns their paths."""
-    folder.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for config in configs:
-        name = Path(config).stem
-        text = (ROOT / config).read_text()
-        text = re.sub(r'^output_dir = .*$', f'output_dir = "{folder.relative_to(ROOT)}/out/{name}"',
-                      text, flags=re.M)
-        path = folder / f"{name}.toml"
-        path.write_text(edit(text))
-        paths.append(path)
-    return paths
+def with_nibabel():
+    """A Python that has nibabel (tests/make_cohort.py needs it): this one, else Snakemake's
+    venv, else CI's VTK venv."""
+    venvs = [ROOT / "target" / venv / "bin" / "python" for venv in ("workflow-venv", "ci-venv")]
+    for python in [Path(sys.executable), *venvs]:
+        if python.exists() and subprocess.run([str(python), "-c", "import nibabel"],
+                                               capture_output=True, check=False).returncode == 0:
+            return str(python)
+    fail(f"nibabel is missing: {sys.executable} -m pip install nibabel")
 
 
-def workflow_config(folder, configs):
-    path = folder / "config.yaml"
-    lines = ["configs:"] + [f"  - {p.relative_to(ROOT)}" for p in configs]
-    lines += [f"bhf: {BHF.relative_to(ROOT)}", f"work: {(folder / 'work').relative_to(ROOT)}",
-              f"table: {(folder / 'summaries').relative_to(ROOT)}"]
-    path.write_text("\n".join(lines) + "\n")
-    return path
+def make_cohort(subjects):
+    made = subprocess.run([with_nibabel(), str(ROOT / "tests" / "make_cohort.py"), str(subjects)],
+                          capture_output=True, text=True, check=False)
+    if made.returncode != 0:
+        fail(f"tests/make_cohort.py: {made.stderr.strip()}")
 
 
-def snakemake(config, *args):
-    command = [str(SNAKEMAKE), "-s", "workflows/Snakefile", "--configfile", str(config), *args]
-    return subprocess.run(command, cwd=ROOT, capture_output=True, text=True, check=False)
+def copy_files(source, target, pattern="*"):
+    """The files of subject folder `source` matching `pattern` (surf/ and label/) into `target`."""
+    for path in sorted(source.rglob(pattern)):
+        if path.is_file():
+            dest = target / path.relative_to(source)
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(path, dest)
 
 
-def reference(configs, folder):
-    """`bhf run` of each config (the same files the workflow runs, so the same plan id), its
-    outputs moved to `folder`/name."""
-    folder.mkdir(parents=True, exist_ok=True)
-    for config in configs:
-        run = subprocess.run([str(BHF), "--threads", "1", "run", str(config)], cwd=ROOT,
-                             capture_output=True, text=True, check=False)
-        if run.returncode != 0:
-            fail(f"bhf run {config}: {run.stderr.strip()}")
-        out = config.parent / "out" / config.stem
-        shutil.move(str(out), str(folder / config.stem))
+def deeper(path):
+    """A FreeSurfer curvature file (3-byte magic, 3 big-endian int32, float32 values) with its
+    values 1 % larger. (A file only touched would rerun nothing: Snakemake compares the checksum
+    it recorded of an input under 1 MB; a larger one reruns on its time alone.)"""
+    data = bytearray(path.read_bytes())
+    count = struct.unpack(">i", data[3:7])[0]
+    values = struct.unpack(f">{count}f", data[15:15 + 4 * count])
+    data[15:15 + 4 * count] = struct.pack(f">{count}f", *(1.01 * v for v in values))
+    path.write_bytes(bytes(data))
+
+
+def environment():
+    """PATH with target/release first: the workflow finds `bhf` there, as after `cargo install`."""
+    env = dict(os.environ)
+    env["PATH"] = f"{BHF.parent}{os.pathsep}{env.get('PATH', '')}"
+    return env
+
+
+def snakemake(folder, *args, config=()):
+    """Snakemake on the cohort of `folder`, run from `folder` (paths relative to it)."""
+    command = [str(SNAKEMAKE), "-s", str(SNAKEFILE), *args, "--config", "subjects_dir=subjects",
+               "output_dir=out", *config]
+    run = subprocess.run(command, cwd=folder, capture_output=True, text=True, check=False,
+                         env=environment())
+    run.log = run.stderr + run.stdout
+    return run
+
+
+def jobs(log):
+    """The jobs a Snakemake log says it started: {jobid: (rule, subject-hemisphere or None)}
+    (a job's block is its `rule NAME:` line and the lines indented deeper below it)."""
+    started = {}
+    lines = log.splitlines()
+    for i, line in enumerate(lines):
+        head = re.match(r"^(\s*)(?:local)?(?:rule|checkpoint) (\w+):$", line)
+        if not head or head[2] == "all":
+            continue
+        indent, body = len(head[1]), []
+        for below in lines[i + 1:]:
+            if len(below) - len(below.lstrip()) <= indent:
+                break
+            body.append(below)
+        body = "\n".join(body)
+        jobid = re.search(r"^\s*jobid: (\d+)$", body, flags=re.M)
+        wildcards = re.search(r"^\s*wildcards: subject=([^,\s]+), hemi=([LR])$", body, flags=re.M)
+        # The first block of a job is its start (an error report later repeats it, in short).
+        if jobid and int(jobid[1]) not in started:
+            started[int(jobid[1])] = (head[2], f"sub-{wildcards[1]}_hemi-{wildcards[2]}"
+                                      if wildcards else None)
+    return started
+
+
+def finished(log):
+    return {int(j) for j in re.findall(r"^Finished jobid: (\d+)", log, flags=re.M)}
+
+
+def stages_of(*names):
+    return {(stage, name) for name in names for stage in STAGES}
+
+
+def expect_jobs(run, expected, what):
+    ran = set(jobs(run.log).values())
+    if ran != expected:
+        fail(f"{what}: ran {sorted(ran, key=str)}, expected {sorted(expected, key=str)}\n"
+             f"{run.log[-3000:]}")
+
+
+def reference(subjects, out, folder):
+    """`bhf cohort SUBJECTS out participant`, the outputs moved to `folder`/sub-<label>/: the
+    workflow then writes into the same output folder, from the same configs."""
+    run = subprocess.run([str(BHF), "cohort", str(subjects), str(out), "participant"],
+                         capture_output=True, text=True, check=False)
+    if run.returncode == 0:
+        fail("bhf cohort participant succeeded on a cohort with two broken hemispheres")
+    for name in GOOD:
+        subject = name.split("_")[0]
+        for f in (out / subject / "anat").glob(f"{name}_*"):
+            (folder / subject).mkdir(parents=True, exist_ok=True)
+            f.rename(folder / subject / f.name)
+    for f in out.glob("sub-*/log/*_error.txt"):
+        f.unlink()
 
 
 def timeless(summary):
-    """A summary without its timings and output paths."""
+    """A summary without its timings, its output list and its creation time."""
     s = json.loads(summary.read_text())
     s.pop("stages")
     s.pop("outputs")
     for sub in s["subproblems"]:
         sub.pop("seconds")
+    s.get("provenance", {}).pop("created", None)
     return s
 
 
 def same_outputs(out, ref, names):
+    count = 0
     for name in names:
-        for f in OUTPUTS:
-            a, b = out / name / f, ref / name / f
+        subject = name.split("_")[0]
+        expected = sorted((ref / subject).glob(f"{name}_*"))
+        if len(expected) != 9:
+            fail(f"the reference has {len(expected)} outputs of {name}, not 9")
+        for b in expected:
+            a = out / subject / "anat" / b.name
             if not a.exists():
                 fail(f"{a} was not written")
-            if f == "summary.json":
+            if b.name.endswith("_summary.json"):
                 if timeless(a) != timeless(b):
                     fail(f"{a} differs from {b} beyond its timings")
             elif a.read_bytes() != b.read_bytes():
                 fail(f"{a} differs from {b}")
-    print(f"  outputs of {len(names)} hemispheres are the bytes of bhf run's")
+            count += 1
+    print(f"  {count} outputs of {len(names)} hemispheres are the bytes of bhf cohort participant's")
 
 
-def jobs_run(log, rule):
-    """How many jobs of `rule` a Snakemake log says it started."""
-    return len(re.findall(rf"^\s*(local)?rule {rule}:", log, flags=re.M))
+def table(out):
+    """The cohort table: {subject-hemisphere: status}."""
+    path = out / "cohort.tsv"
+    if not path.exists():
+        fail(f"{path} was not written")
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f, delimiter="\t"))
+    return {f"sub-{r['subject']}_hemi-{r['hemi'][0].upper()}": r["status"] for r in rows}
+
+
+def check_failed_run(run, out, what):
+    if run.returncode == 0:
+        fail(f"{what}: exited 0 with two broken hemispheres")
+    statuses = table(out)
+    expected = {**{name: "ok" for name in GOOD}, **{name: "failed" for name in BROKEN}}
+    if statuses != expected:
+        fail(f"{what}: the cohort table says {statuses}, expected {expected}")
+    for name, word in BROKEN.items():
+        error = out / name.split("_")[0] / "log" / f"{name}_error.txt"
+        if not error.exists() or word not in error.read_text():
+            fail(f"{what}: {error} does not say '{word}'")
 
 
 def local():
     folder = TEST / "local"
     shutil.rmtree(folder, ignore_errors=True)
-    configs = copy_configs(folder, CONFIGS)
-    config = workflow_config(folder, configs)
-    reference(configs, folder / "reference")
+    subjects, out = folder / "subjects", folder / "out"
+    make_cohort(subjects)
+    reference(subjects, out, folder / "reference")
+
     start = time.time()
-    first = snakemake(config, "--cores", "2")
-    if first.returncode != 0:
-        fail(f"the local run failed:\n{first.stderr[-3000:]}")
-    print(f"  local run: {time.time() - start:.1f} s")
-    same_outputs(folder / "out", folder / "reference", [c.stem for c in configs])
-    if not (folder / "summaries.csv").exists() or not (folder / "summaries.json").exists():
-        fail("the summary table was not written")
-    again = snakemake(config, "--cores", "2")
-    if "Nothing to be done" not in again.stderr + again.stdout:
-        fail(f"a second run did something:\n{again.stderr[-2000:]}")
-    print("  a second run does nothing")
-    resume()
+    first = snakemake(folder, "--cores", "2", "--keep-going")
+    print(f"  first run: {time.time() - start:.1f} s")
+    check_failed_run(first, out, "the first run")
+    same_outputs(out, folder / "reference", GOOD)
+    expect_jobs(first, stages_of(*GOOD) | {("plan", "sub-04_hemi-L")},
+                "the first run (--keep-going)")
+    print("  the broken hemispheres failed alone (their errors in the table); exit status "
+          f"{first.returncode}")
+
+    again = snakemake(folder, "--cores", "2", "--keep-going")
+    check_failed_run(again, out, "the second run")
+    expect_jobs(again, {("plan", "sub-04_hemi-L")}, "the second run")
+    print("  a second run reruns only the failed plan")
+
+    # Mended: sub-04's left white surface and sub-03's right hemisphere (fsaverage5's, as sub-01's).
+    copy_files(subjects / "sub-01", subjects / "sub-04", "lh.white")
+    copy_files(subjects / "sub-01", subjects / "sub-03", "rh.*")
+    mended = snakemake(folder, "--cores", "2")
+    if mended.returncode != 0:
+        fail(f"the run after mending failed:\n{mended.log[-3000:]}")
+    expect_jobs(mended, stages_of(*BROKEN) | {("group", None)}, "the run after mending")
+    if set(table(out).values()) != {"ok"}:
+        fail(f"after mending, the cohort table says {table(out)}")
+    print("  mended, a run runs only the two mended hemispheres and the group step")
+
+    nothing = snakemake(folder, "--cores", "2")
+    if nothing.returncode != 0 or "Nothing to be done" not in nothing.log or jobs(nothing.log):
+        fail(f"a run after a complete one did something:\n{nothing.log[-2000:]}")
+    print("  a run after a complete one does nothing")
+
+    copy_files(subjects / "sub-02", subjects / "sub-05")
+    added = snakemake(folder, "--cores", "2")
+    if added.returncode != 0:
+        fail(f"the run with sub-05 failed:\n{added.log[-3000:]}")
+    expect_jobs(added, stages_of("sub-05_hemi-L", "sub-05_hemi-R") | {("group", None)},
+                "the run with a new subject")
+    print("  a new subject runs only its own jobs and the group step")
+
+    deeper(subjects / "sub-02" / "surf" / "lh.sulc")
+    changed = snakemake(folder, "--cores", "2")
+    if changed.returncode != 0:
+        fail(f"the run after changing lh.sulc failed:\n{changed.log[-3000:]}")
+    expect_jobs(changed, stages_of("sub-02_hemi-L") | {("group", None)},
+                "the run after changing sub-02's lh.sulc")
+    print("  a changed lh.sulc of sub-02 reruns that hemisphere only (and the group step)")
+    resume(subjects)
 
 
-def solving(group):
-    """Whether a `bhf solve` of the process group `group` is running."""
+def solving(session):
+    """Whether a `bhf solve` (or the wrapper's wait before one) of the session `session` runs."""
     for entry in Path("/proc").iterdir():
         if not entry.name.isdigit():
             continue
         try:
             command = (entry / "cmdline").read_bytes().split(b"\0")
-            is_solve = command[0].endswith(b"bhf") and b"solve" in command
-            if is_solve and os.getpgid(int(entry.name)) == group:
+            ours = os.getsid(int(entry.name)) == session
+            if ours and b"solve" in command and b"--output" in command:
                 return True
         except (OSError, ProcessLookupError):
             continue
     return False
 
 
-def resume():
-    """Kills a run during its solves; the rerun must run only the missing jobs."""
+def resume(cohort):
+    """Kills a run during its solves; the rerun must run only the jobs that had not finished."""
     folder = TEST / "resume"
     shutil.rmtree(folder, ignore_errors=True)
-    # Slower solves, to be caught in the middle: the many-curve hemisphere, subdivided once.
-    many = copy_configs(folder, ["configs/cortex_fsaverage5_many.toml"],
-                        lambda t: t.replace('mode = "stitched"', 'mode = "stitched"\nsubdivide = 1'))
-    config = workflow_config(folder, many)
-    work = folder / "work" / many[0].stem
-    command = [str(SNAKEMAKE), "-s", "workflows/Snakefile", "--configfile", str(config), "--cores", "1"]
+    for subject in ["sub-01", "sub-02"]:
+        copy_files(cohort / subject, folder / "subjects" / subject)
+    # Slower solves, to be caught in the middle: bhf behind a wrapper that waits before each
+    # unit (the same bytes out; only the timing changes).
+    slow = folder / "slow-bhf"
+    slow.write_text(f'#!/bin/sh\ncase " $* " in *" solve "*) sleep 0.5 ;; esac\n'
+                    f'exec {shlex.quote(str(BHF))} "$@"\n')
+    slow.chmod(0o755)
+    command = [str(SNAKEMAKE), "-s", str(SNAKEFILE), "--cores", "1", "--config",
+               "subjects_dir=subjects", "output_dir=out", f"bhf={slow}"]
     # The log goes to a file: a pipe nobody reads would fill and block Snakemake.
-    log = open(folder / "interrupted.log", "w")
-    process = subprocess.Popen(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT,
-                               start_new_session=True)
-    # Interrupted while a solve runs, after one has finished: Snakemake, signalled between two
-    # jobs (while it schedules), may never exit.
-    deadline = time.time() + 300
-    while time.time() < deadline:
-        solved = list((work / "solutions").glob("*.bin")) if (work / "solutions").exists() else []
-        if solved and solving(process.pid):
-            break
-        if process.poll() is not None:
-            fail("the run ended before it could be interrupted")
-        time.sleep(0.01)
-    os.killpg(process.pid, signal.SIGTERM)
-    process.wait(timeout=120)
-    log.close()
-    units = json.loads((work / "manifest.json").read_text())["units"]
-    done = sorted(p.name for p in (work / "solutions").glob("*.bin"))
-    if not 0 < len(done) < len(units):
-        fail(f"interrupted with {len(done)} of {len(units)} solutions; expected some but not all")
-    rerun = snakemake(config, "--cores", "1")
+    with open(folder / "interrupted.log", "w") as log:
+        process = subprocess.Popen(command, cwd=folder, stdout=log, stderr=subprocess.STDOUT,
+                                   start_new_session=True)
+        # Interrupted while a solve job runs, after one has finished: Snakemake, signalled
+        # between two jobs (while it schedules), may never exit.
+        deadline = time.time() + 300
+        while time.time() < deadline:
+            text = (folder / "interrupted.log").read_text()
+            done = [jobs(text).get(j) for j in finished(text)]
+            if any(job and job[0] == "solve" for job in done) and solving(process.pid):
+                break
+            if process.poll() is not None:
+                fail("the run ended before it could be interrupted")
+            time.sleep(0.02)
+        os.killpg(process.pid, signal.SIGTERM)
+        process.wait(timeout=120)
+    text = (folder / "interrupted.log").read_text()
+    started, done = jobs(text), finished(text)
+    solves = [j for j, (rule, _) in started.items() if rule == "solve"]
+    killed = [started[j] for j in solves if j not in done]
+    if not killed or len(killed) == len(solves):
+        fail(f"interrupted with {len(solves) - len(killed)} of {len(solves)} solve jobs finished")
+    names = [f"sub-0{s}_hemi-{h}" for s in (1, 2) for h in "LR"]
+    missing = stages_of(*names) - {started[j] for j in done if j in started}
+    rerun = subprocess.run(command, cwd=folder, capture_output=True, text=True, check=False)
+    rerun.log = rerun.stderr + rerun.stdout
     if rerun.returncode != 0:
-        fail(f"the rerun failed:\n{rerun.stderr[-3000:]}")
-    log = rerun.stderr + rerun.stdout
-    solves, plans = jobs_run(log, "solve"), jobs_run(log, "plan")
-    if solves != len(units) - len(done) or plans != 0:
-        fail(f"the rerun ran {solves} solves and {plans} plans; {len(units) - len(done)} solves "
-             f"were missing and the plan was done")
-    print(f"  killed with {len(done)} of {len(units)} units solved; the rerun ran the other "
-          f"{solves} solves and nothing else")
+        fail(f"the rerun failed:\n{rerun.log[-3000:]}")
+    expect_jobs(rerun, missing | {("group", None)}, "the rerun after the kill")
+    if set(table(folder / "out").values()) != {"ok"}:
+        fail(f"after the rerun, the cohort table says {table(folder / 'out')}")
+    print(f"  killed during {killed[0][1]}'s solves ({len(solves) - len(killed)} solve job(s) "
+          f"done); the rerun ran only the {len(missing)} unfinished jobs and the group step")
 
 
 def slurm():
     folder = TEST / "slurm"
     shutil.rmtree(folder, ignore_errors=True)
-    configs = copy_configs(folder, CONFIGS)
-    config = workflow_config(folder, configs)
-    reference(configs, folder / "reference")
+    subjects, out = folder / "subjects", folder / "out"
+    make_cohort(subjects)
+    reference(subjects, out, folder / "reference")
     start = time.time()
-    run = snakemake(config, *SLURM)
-    if run.returncode != 0:
-        fail(f"the SLURM run failed:\n{run.stderr[-3000:]}")
+    # The test cluster's partition given as the workflow's config, as a user would.
+    run = snakemake(folder, *SLURM, config=["slurm_partition=main"])
     print(f"  SLURM run: {time.time() - start:.1f} s")
-    same_outputs(folder / "out", folder / "reference", [c.stem for c in configs])
+    check_failed_run(run, out, "the SLURM run")
+    same_outputs(out, folder / "reference", GOOD)
+    # One SLURM job per subject-hemisphere (the profile's group): sub-04_hemi-L's group starts
+    # its three jobs, of which the plan fails.
+    expect_jobs(run, stages_of(*GOOD, "sub-04_hemi-L"), "the SLURM run")
+    submitted = len(re.findall(r"has been submitted with SLURM jobid", run.log))
+    if submitted != len(GOOD) + 1:
+        fail(f"the SLURM run submitted {submitted} SLURM jobs, not one per hemisphere")
+    print(f"  {submitted} SLURM jobs, one per hemisphere; the broken hemispheres failed alone, "
+          "their errors in the cohort table")
 
 
 if __name__ == "__main__":
@@ -207,5 +364,8 @@ if __name__ == "__main__":
         sys.exit(__doc__)
     if not BHF.exists():
         fail(f"{BHF} is missing: cargo build --release first")
+    if not SNAKEMAKE.exists():
+        fail(f"{SNAKEMAKE} is missing: pip install snakemake snakemake-executor-plugin-slurm")
+    start = time.time()
     {"local": local, "slurm": slurm}[sys.argv[1]]()
-    print(f"workflow test ({sys.argv[1]}): passed")
+    print(f"workflow test ({sys.argv[1]}): passed in {time.time() - start:.0f} s")
