@@ -147,6 +147,11 @@ fn template_table(path: Option<&Path>, output_dir: &Path) -> Result<toml::Table>
         table
             .entry("targets")
             .or_insert_with(|| put(&shipped.targets));
+        // As the shipped targets were made (configs/cortex_fsaverage5_named.toml): the white
+        // surface flattened, so that the template itself lands on them as it is.
+        table
+            .entry("flatten")
+            .or_insert_with(|| toml::Value::String("white".into()));
     }
     table.insert("job".into(), toml::Value::String("cortex".into()));
     Ok(table)

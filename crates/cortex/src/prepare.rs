@@ -9,9 +9,9 @@ use crate::summary::{peak_resident_mb, Provenance, Stage, StageClock};
 use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{
-    check_curves, check_targets, disk_faces, flatten_to_disk, patch_of_faces, straightened,
-    target_positions, target_positions_at, target_positions_in_disk, Curve, FundusTracer,
-    LandmarkError, Patch,
+    align_to_targets, check_curves, check_targets, disk_faces, flatten_to_disk, patch_of_faces,
+    straightened, target_positions, target_positions_at, target_positions_in_disk, Curve,
+    FundusTracer, LandmarkError, Patch,
 };
 use bhf_mesh::{reindexed, TriMesh, C64};
 use bhf_stitch::{plan, Plan, Subproblem, Unit};
@@ -56,6 +56,18 @@ pub struct Prepared {
     /// Seconds and peak memory of each step of this stage.
     pub stages: Vec<Stage>,
     pub provenance: Provenance,
+    /// With shared targets: the disk automorphism applied to the flattening first.
+    pub alignment: Option<AlignmentReport>,
+}
+
+/// The automorphism `z ↦ e^{iθ} (z − a) / (1 − ā z)` that brought the curves closest to their
+/// shared targets, and their root mean square distance from them before and after.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AlignmentReport {
+    pub a: [f64; 2],
+    pub theta: f64,
+    pub rms_before: f64,
+    pub rms_after: f64,
 }
 
 /// Faces of the input surface the cut dropped besides the medial wall's.
@@ -173,7 +185,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
             (sulc, curves, clock.elapsed().as_secs_f64())
         },
     );
-    let flat = flat.with_context(|| format!("{named}: cannot flatten"))?;
+    let mut flat = flat.with_context(|| format!("{named}: cannot flatten"))?;
     tracing::info!(
         "flattened {} vertices ({}) onto the disk: mean |mu| {:.4}, max |mu| {:.3}, {} faces repaired",
         patch.mesh.num_vertices(),
@@ -212,6 +224,13 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         .map(|(c, p)| (c.name.as_str(), p.as_slice()))
         .collect();
     check_targets(&named).context("the landmark targets")?;
+    let alignment = align_to_shared(
+        &patch.mesh,
+        &mut flat.uv,
+        &curves,
+        &polylines,
+        &inputs.curves,
+    );
     let planned: Vec<PlannedCurve> = curves
         .iter()
         .zip(&polylines)
@@ -295,6 +314,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         hemi: inputs.hemi,
         mirror: job.mirror,
         provenance: Provenance::of(job, inputs),
+        alignment,
         uv: flat.uv.iter().map(|z| [z.re, z.im]).collect(),
         flattening: FlatteningReport {
             convex_fallback: flat.repair.convex_fallback,
@@ -509,4 +529,34 @@ fn placed(
         }
         (CurveTarget::Polyline(_), None) => target_positions(mesh, curve, polyline),
     }
+}
+
+/// With shared targets (every curve's target carries the template's fractions): moves the
+/// flattening `uv` by the disk automorphism that brings the curves' vertices closest to where
+/// they go (docs/method.md §7.3), and reports it; else leaves `uv` alone.
+fn align_to_shared(
+    mesh: &TriMesh,
+    uv: &mut [C64],
+    curves: &[Curve],
+    polylines: &[Vec<C64>],
+    inputs: &[InputCurve],
+) -> Option<AlignmentReport> {
+    if inputs.is_empty() || inputs.iter().any(|c| c.fractions.is_none()) {
+        return None;
+    }
+    let (mut points, mut targets) = (Vec::new(), Vec::new());
+    for ((curve, polyline), input) in curves.iter().zip(polylines).zip(inputs) {
+        points.extend(curve.vertices.iter().map(|&v| uv[v]));
+        targets.extend(placed(mesh, uv, curve, polyline, input));
+    }
+    let fit = align_to_targets(&points, &targets);
+    for z in uv.iter_mut() {
+        *z = fit.mobius.apply(*z);
+    }
+    Some(AlignmentReport {
+        a: [fit.mobius.a.re, fit.mobius.a.im],
+        theta: fit.mobius.theta,
+        rms_before: fit.rms_before,
+        rms_after: fit.rms_after,
+    })
 }

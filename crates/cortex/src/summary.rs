@@ -5,7 +5,7 @@
 use crate::assemble::{BandReport, Distortion, Outcome};
 use crate::inputs::{shown, InputFile, Inputs};
 use crate::job::{CortexJob, Hemi, Mode, SurfaceKind};
-use crate::prepare::{FlatteningReport, Prepared, TrimmedFaces};
+use crate::prepare::{AlignmentReport, FlatteningReport, Prepared, TrimmedFaces};
 use bhf_mesh::MapQuality;
 use bhf_stitch::LocalSolution;
 use serde::{Deserialize, Serialize};
@@ -26,6 +26,9 @@ pub struct Summary {
     pub patch_vertices: usize,
     pub patch_faces: usize,
     pub flattening: Flattening,
+    /// With shared targets: the disk automorphism the flattening was moved by first.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alignment: Option<AlignmentReport>,
     pub curves: Vec<CurveSummary>,
     pub subproblems: Vec<SubproblemSummary>,
     pub bands: Vec<BandReport>,
@@ -235,6 +238,7 @@ impl Summary {
                 repair: prepared.flattening,
                 distortion: by_surface(&distortion.flattening),
             },
+            alignment: prepared.alignment,
             curves: prepared
                 .curves
                 .iter()

@@ -9,6 +9,7 @@
 //!
 //! Depends on `bhf-mesh` only; the stitching stage calls it once per subproblem.
 
+mod align;
 mod convex_flatten;
 mod curves;
 mod disk;
@@ -18,6 +19,7 @@ mod matching;
 mod straighten;
 mod targets;
 
+pub use align::{align_to_targets, Alignment, Mobius};
 pub use curves::{
     check_curves, surface_fractions, target_positions, target_positions_at,
     target_positions_in_disk, trace_curve, Curve, FundusTracer,
