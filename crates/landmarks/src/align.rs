@@ -127,9 +127,8 @@ fn fit_from(start: Mobius, points: &[C64], targets: &[C64]) -> Mobius {
         let mut improved = false;
         for _ in 0..20 {
             let mut a = jtj;
-            for k in 0..3 {
-                a[k][k] *= 1.0 + lambda;
-                a[k][k] += 1e-12;
+            for (k, row) in a.iter_mut().enumerate() {
+                row[k] = row[k] * (1.0 + lambda) + 1e-12;
             }
             let Some(step) = solve3(a, jtr.map(|x| -x)) else {
                 lambda *= 10.0;
@@ -193,8 +192,8 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
     }
     Some([0, 1, 2].map(|k| {
         let mut m = a;
-        for i in 0..3 {
-            m[i][k] = b[i];
+        for (row, &bi) in m.iter_mut().zip(&b) {
+            row[k] = bi;
         }
         det(m) / d
     }))
