@@ -310,6 +310,22 @@ fn wrong_inputs_are_caught_before_the_work() {
         });
         super::assert_fails_with(&["run", path_str(&config)], expect);
     }
+    // Shared targets, a curve traced between swapped end points: refused before matching.
+    std::fs::write(
+        dir.path().join("landmarks.toml"),
+        set.replace("lh = [1971, 1671]", "lh = [1671, 1971]"),
+    )
+    .unwrap();
+    let swapped_ends = edited_config(dir.path(), "cortex_fsaverage5_named.toml", &|t| {
+        t.replace(
+            &format!("{root}/data/fsaverage5/landmarks.toml"),
+            path_str(&dir.path().join("landmarks.toml")),
+        ) + &format!("targets = \"{root}/data/fsaverage5/targets.json\"\n")
+    });
+    super::assert_fails_with(
+        &["run", path_str(&swapped_ends)],
+        &["shared targets", "farthest: superior_temporal", "swapped"],
+    );
     // NaN in a medial-wall mask.
     let mask = dir.path().join("mask.func.gii");
     let mut values = vec![0.0; 10242];

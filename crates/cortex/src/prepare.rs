@@ -230,7 +230,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         &curves,
         &polylines,
         &inputs.curves,
-    );
+    )?;
     let planned: Vec<PlannedCurve> = curves
         .iter()
         .zip(&polylines)
@@ -531,32 +531,77 @@ fn placed(
     }
 }
 
+/// The largest root mean square distance of a curve from its shared target that the
+/// matching is asked to close after the alignment: 2.5 × the farthest curve of fsaverage5's
+/// mirrored right hemisphere (central, 0.040). A curve traced between swapped end points
+/// (superior_temporal: 0.127), or carried by a sphere not registered to the template
+/// (Conte69's fs_LR sphere: superior_frontal 0.25–0.37), stays farther, and its matching would
+/// fail after hundreds of solves.
+const MAX_ALIGNED_CURVE_RMS: f64 = 0.1;
+
 /// With shared targets (every curve's target carries the template's fractions): moves the
 /// flattening `uv` by the disk automorphism that brings the curves' vertices closest to where
-/// they go (docs/method.md §7.3), and reports it; else leaves `uv` alone.
+/// they go (docs/method.md §7.3), and reports it; else leaves `uv` alone. Refuses, naming the
+/// farthest curves, when even the best automorphism leaves one farther than
+/// [`MAX_ALIGNED_CURVE_RMS`].
 fn align_to_shared(
     mesh: &TriMesh,
     uv: &mut [C64],
     curves: &[Curve],
     polylines: &[Vec<C64>],
     inputs: &[InputCurve],
-) -> Option<AlignmentReport> {
+) -> Result<Option<AlignmentReport>> {
     if inputs.is_empty() || inputs.iter().any(|c| c.fractions.is_none()) {
-        return None;
+        return Ok(None);
     }
     let (mut points, mut targets) = (Vec::new(), Vec::new());
+    let mut spans = Vec::new();
     for ((curve, polyline), input) in curves.iter().zip(polylines).zip(inputs) {
+        let start = points.len();
         points.extend(curve.vertices.iter().map(|&v| uv[v]));
         targets.extend(placed(mesh, uv, curve, polyline, input));
+        spans.push((curve.name.as_str(), start..points.len()));
     }
     let fit = align_to_targets(&points, &targets);
+    let mut far: Vec<(&str, f64)> = spans
+        .iter()
+        .map(|(name, span)| {
+            let sum: f64 = span
+                .clone()
+                .map(|k| (fit.mobius.apply(points[k]) - targets[k]).norm_sqr())
+                .sum();
+            (*name, (sum / span.len().max(1) as f64).sqrt())
+        })
+        .collect();
+    far.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let named: Vec<String> = far
+        .iter()
+        .take(3)
+        .map(|(name, d)| format!("{name} {d:.3}"))
+        .collect();
+    tracing::info!(
+        "moved the flattening to the shared targets: the curves' rms distance {:.4} -> {:.4} (farthest: {}; a = {:.4}{:+.4}i, theta = {:.4})",
+        fit.rms_before,
+        fit.rms_after,
+        named.join(", "),
+        fit.mobius.a.re,
+        fit.mobius.a.im,
+        fit.mobius.theta
+    );
+    if far[0].1 > MAX_ALIGNED_CURVE_RMS {
+        bail!(
+            "the shared targets: even the disk automorphism closest to them leaves the curves {:.3} from their targets (rms; farthest: {}; at most {MAX_ALIGNED_CURVE_RMS} a curve): the other hemisphere without `mirror`, a curve traced between swapped or wrong end points, or a sphere not registered to the targets' template?",
+            fit.rms_after,
+            named.join(", ")
+        );
+    }
     for z in uv.iter_mut() {
         *z = fit.mobius.apply(*z);
     }
-    Some(AlignmentReport {
+    Ok(Some(AlignmentReport {
         a: [fit.mobius.a.re, fit.mobius.a.im],
         theta: fit.mobius.theta,
         rms_before: fit.rms_before,
         rms_after: fit.rms_after,
-    })
+    }))
 }
