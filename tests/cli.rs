@@ -592,6 +592,50 @@ fn a_real_subjects_white_surface_flattens_and_matches_without_folds() {
     assert_eq!(s["curves"].as_array().unwrap().len(), 5);
 }
 
+/// pycortex's S1 with curves of its own named as the landmark set's (each end point the S1
+/// white vertex nearest the fsaverage5 end point once both surfaces are centred and scaled to
+/// unit spread per axis) and fsaverage5's shared targets, without a landmark set: another
+/// mesh, its own medial wall and relaxation cuts, so another conformal disk. After the disk
+/// automorphism the curves are still 0.37 (rms) from their targets, beyond the local
+/// matchings' reach; the coarse matching of the whole disk brings them there first, and the
+/// map reaches every target without a fold.
+#[test]
+fn another_subjects_own_curves_reach_the_templates_shared_targets() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(format!("{root}/configs/cortex_s1_lh.toml")).unwrap();
+    let head = &text[..text.find("[[curves]]").unwrap()];
+    let mut config_text = head.replace("\"data/", &format!("\"{root}/data/")).replace(
+        "output_dir = \"out/cortex_s1_lh\"",
+        &format!("output_dir = \"{}\"", path_str(&dir.path().join("out"))),
+    );
+    config_text += &format!("targets = \"{root}/data/fsaverage5/targets.json\"\n");
+    for (name, [a, b]) in [
+        ("central", [64189, 92323]),
+        ("superior_temporal", [103306, 43121]),
+        ("intraparietal", [60771, 14828]),
+        ("superior_frontal", [142783, 108258]),
+        ("calcarine", [32014, 197]),
+    ] {
+        config_text += &format!("\n[[curves]]\nname = \"{name}\"\ntrace = [{a}, {b}]\n");
+    }
+    let config = dir.path().join("s1_shared.toml");
+    std::fs::write(&config, config_text).unwrap();
+    let s = bhf_ok(&["run", path_str(&config)]);
+    let alignment = &s["alignment"];
+    assert!(
+        alignment["rms_after"].as_f64().unwrap() > 0.3,
+        "{alignment}"
+    );
+    let coarse = &alignment["coarse"];
+    assert!(coarse["samples"].as_u64().unwrap() >= 5 * 2, "{coarse}");
+    assert!(coarse["rms_after"].as_f64().unwrap() < 0.01, "{coarse}");
+    let q = &s["map"]["distortion"]["white"];
+    assert_eq!(q["flipped_faces"], 0, "{q}");
+    assert!(q["max_abs_mu"].as_f64().unwrap() <= 0.95, "{q}");
+    assert!(s["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
+}
+
 #[test]
 fn the_main_job_matches_every_landmark_without_folding_in_both_modes() {
     let mut mean_abs_mu = Vec::new();

@@ -329,7 +329,12 @@ fn wrong_inputs_are_caught_before_the_work() {
     });
     super::assert_fails_with(
         &["run", path_str(&swapped_ends)],
-        &["shared targets", "farthest: superior_temporal", "swapped"],
+        &[
+            "shared targets",
+            "curve superior_temporal",
+            "backwards",
+            "swapped",
+        ],
     );
     // NaN in a medial-wall mask.
     let mask = dir.path().join("mask.func.gii");

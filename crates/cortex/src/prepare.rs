@@ -10,9 +10,9 @@ use crate::summary::{peak_resident_mb, Provenance, Stage, StageClock};
 use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{
-    align_to_targets, check_curves, check_targets, disk_faces, flatten_to_disk, patch_of_faces,
-    straightened, target_positions, target_positions_at, target_positions_in_disk, Curve,
-    FundusTracer, LandmarkError, Patch,
+    align_to_targets, check_curves, check_targets, disk_faces, flatten_to_disk, match_coarsely,
+    patch_of_faces, straightened, target_positions, target_positions_at, target_positions_in_disk,
+    Curve, FundusTracer, LandmarkError, Patch,
 };
 use bhf_mesh::{reindexed, TriMesh, C64};
 use bhf_stitch::{plan, Plan, Subproblem, Unit};
@@ -68,6 +68,23 @@ pub struct AlignmentReport {
     pub a: [f64; 2],
     pub theta: f64,
     pub rms_before: f64,
+    pub rms_after: f64,
+    /// When the curves stayed farther than the local matchings reach: the coarse matching of
+    /// the whole disk that moved them next.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coarse: Option<CoarseReport>,
+}
+
+/// The coarse matching of the whole disk (docs/method.md §7.3): its triangulation's vertices,
+/// the curve vertices it held on their targets, its solves and stages, the faces of the patch
+/// it mended, and the curves' rms distance from their targets after it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CoarseReport {
+    pub vertices: usize,
+    pub samples: usize,
+    pub solves: usize,
+    pub stages: usize,
+    pub mended_faces: usize,
     pub rms_after: f64,
 }
 
@@ -537,19 +554,27 @@ fn placed(
     }
 }
 
-/// The largest root mean square distance of a curve from its shared target that the
-/// matching is asked to close after the alignment: 2.5 × the farthest curve of fsaverage5's
-/// mirrored right hemisphere (central, 0.040). A curve traced between swapped end points
-/// (superior_temporal: 0.127), or carried by a sphere not registered to the template
-/// (Conte69's fs_LR sphere: superior_frontal 0.25–0.37), stays farther, and its matching would
-/// fail after hundreds of solves.
-const MAX_ALIGNED_CURVE_RMS: f64 = 0.1;
+/// The root mean square distance of a curve from its shared target, after the alignment, up
+/// to which the local matchings close it alone: 1.25 × the farthest curve of fsaverage5's
+/// mirrored right hemisphere (central, 0.040), which they do. Farther (another mesh's
+/// flattening: Conte69 0.26, pycortex's S1 0.47), the coarse matching of the whole disk moves
+/// the curves first.
+const LOCAL_REACH: f64 = 0.05;
+
+/// Past this rms distance after the alignment (half the radius), a curve is taken for another
+/// anatomy than its target's, and the job refused before any matching.
+const MAX_ALIGNED_CURVE_RMS: f64 = 0.5;
+
+/// A curve whose reversed target is this much closer than its own (rms) was traced between
+/// swapped end points.
+const SWAPPED_ENDS_RATIO: f64 = 0.5;
 
 /// With shared targets (every curve's target carries the template's fractions): moves the
 /// flattening `uv` by the disk automorphism that brings the curves' vertices closest to where
-/// they go (docs/method.md §7.3), and reports it; else leaves `uv` alone. Refuses, naming the
-/// farthest curves, when even the best automorphism leaves one farther than
-/// [`MAX_ALIGNED_CURVE_RMS`].
+/// they go (docs/method.md §7.3), then, when a curve stays farther than [`LOCAL_REACH`], by
+/// the coarse matching of the whole disk (§7.3), and reports both; else leaves `uv` alone.
+/// Refuses, naming the curves, a curve whose ends look swapped and curves farther than
+/// [`MAX_ALIGNED_CURVE_RMS`] after the alignment.
 fn align_to_shared(
     mesh: &TriMesh,
     uv: &mut [C64],
@@ -569,15 +594,33 @@ fn align_to_shared(
         spans.push((curve.name.as_str(), start..points.len()));
     }
     let fit = align_to_targets(&points, &targets);
+    let moved: Vec<C64> = points.iter().map(|&z| fit.mobius.apply(z)).collect();
+    let rms_of = |span: std::ops::Range<usize>, reversed: bool| {
+        let n = span.len().max(1);
+        let sum: f64 = span
+            .clone()
+            .map(|k| {
+                let goal = if reversed {
+                    span.end - 1 - (k - span.start)
+                } else {
+                    k
+                };
+                (moved[k] - targets[goal]).norm_sqr()
+            })
+            .sum();
+        (sum / n as f64).sqrt()
+    };
+    for (name, span) in &spans {
+        let (own, reversed) = (rms_of(span.clone(), false), rms_of(span.clone(), true));
+        if reversed < SWAPPED_ENDS_RATIO * own {
+            bail!(
+                "the shared targets: curve {name} lies along its target backwards ({own:.3} from it, {reversed:.3} from it reversed, rms): its end points are swapped; give them in the other order"
+            );
+        }
+    }
     let mut far: Vec<(&str, f64)> = spans
         .iter()
-        .map(|(name, span)| {
-            let sum: f64 = span
-                .clone()
-                .map(|k| (fit.mobius.apply(points[k]) - targets[k]).norm_sqr())
-                .sum();
-            (*name, (sum / span.len().max(1) as f64).sqrt())
-        })
+        .map(|(name, span)| (*name, rms_of(span.clone(), false)))
         .collect();
     far.sort_by(|a, b| b.1.total_cmp(&a.1));
     let named: Vec<String> = far
@@ -596,7 +639,7 @@ fn align_to_shared(
     );
     if far[0].1 > MAX_ALIGNED_CURVE_RMS {
         bail!(
-            "the shared targets: even the disk automorphism closest to them leaves the curves {:.3} from their targets (rms; farthest: {}; at most {MAX_ALIGNED_CURVE_RMS} a curve): the other hemisphere without `mirror`, a curve traced between swapped or wrong end points, or a sphere not registered to the targets' template?",
+            "the shared targets: even the disk automorphism closest to them leaves the curves {:.3} from their targets (rms; farthest: {}; at most {MAX_ALIGNED_CURVE_RMS} a curve): the other hemisphere without `mirror`, a wrong curve file, or a sphere not registered to the targets' template?",
             fit.rms_after,
             named.join(", ")
         );
@@ -604,10 +647,70 @@ fn align_to_shared(
     for z in uv.iter_mut() {
         *z = fit.mobius.apply(*z);
     }
+    let coarse = if far[0].1 > LOCAL_REACH {
+        let goals: Vec<Vec<(usize, C64)>> = curves
+            .iter()
+            .zip(&spans)
+            .map(|(curve, (_, span))| {
+                curve
+                    .vertices
+                    .iter()
+                    .copied()
+                    .zip(targets[span.clone()].iter().copied())
+                    .collect()
+            })
+            .collect();
+        let coarse = match_coarsely(mesh, uv, &goals).with_context(|| {
+            format!(
+                "the shared targets: the coarse matching of the whole disk cannot bring the curves to them (after the alignment, farthest: {}): a wrong curve file, curves in another order than their targets', or a sphere not registered to the targets' template?",
+                named.join(", ")
+            )
+        })?;
+        uv.copy_from_slice(&coarse.uv);
+        let after: Vec<C64> = points_of(curves, uv);
+        let rms_after = rms_between(&after, &targets);
+        tracing::info!(
+            "coarse matching of the whole disk ({} vertices, {} curve samples): {} solves, {} faces mended; the curves' rms distance {:.4} -> {:.4}",
+            coarse.vertices,
+            coarse.samples,
+            coarse.solves,
+            coarse.mended_faces,
+            fit.rms_after,
+            rms_after
+        );
+        Some(CoarseReport {
+            vertices: coarse.vertices,
+            samples: coarse.samples,
+            solves: coarse.solves,
+            stages: coarse.stages,
+            mended_faces: coarse.mended_faces,
+            rms_after,
+        })
+    } else {
+        None
+    };
     Ok(Some(AlignmentReport {
         a: [fit.mobius.a.re, fit.mobius.a.im],
         theta: fit.mobius.theta,
         rms_before: fit.rms_before,
         rms_after: fit.rms_after,
+        coarse,
     }))
+}
+
+/// The disk positions of every curve's vertices, curve after curve.
+fn points_of(curves: &[Curve], uv: &[C64]) -> Vec<C64> {
+    curves
+        .iter()
+        .flat_map(|c| c.vertices.iter().map(|&v| uv[v]))
+        .collect()
+}
+
+fn rms_between(points: &[C64], targets: &[C64]) -> f64 {
+    let sum: f64 = points
+        .iter()
+        .zip(targets)
+        .map(|(p, t)| (p - t).norm_sqr())
+        .sum();
+    (sum / points.len().max(1) as f64).sqrt()
 }

@@ -47,6 +47,8 @@ pub enum LandmarkError {
         b: usize,
         c: usize,
     },
+    #[error("the coarse triangulation of the disk failed: {0}")]
+    Triangulation(String),
     #[error("the landmarks cannot reach their targets inside the region without |mu| above {max_abs_mu}: after {solves} solves, a landmark vertex is still {distance:.3e} from its target")]
     Unreachable {
         vertex: usize,

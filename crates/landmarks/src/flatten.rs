@@ -255,6 +255,32 @@ fn bad_of(d: &[Differential]) -> Vec<usize> {
 /// Faces of one task of the per-face tests.
 const FACES_PER_TASK: usize = 1 << 14;
 
+/// Repairs the faces of `f`, a map of `mesh` into the plane, that are folded, above
+/// [`FLATTENING_MAX_ABS_MU`] or nearly degenerate, the way the flattening repairs its own
+/// (their `|μ|` lowered, the vertices around them rebuilt by the linear Beltrami solver); the
+/// vertices flagged `held` keep their values. Returns how many faces were bad.
+/// Errors: faces that [`MENDS_AFTER_FALLBACK`] rounds of rebuilds leave bad.
+pub fn mend_bad_faces(
+    mesh: &TriMesh,
+    f: &mut [C64],
+    held: &[bool],
+) -> Result<usize, LandmarkError> {
+    let found = bad_faces(mesh, f).len();
+    if found == 0 {
+        return Ok(0);
+    }
+    let neighbours = vertex_neighbours(mesh);
+    let mut rebuilds = 0;
+    for _ in 0..MENDS_AFTER_FALLBACK {
+        if rebuild_bad_faces(mesh, &neighbours, held, f, &mut rebuilds)?.is_empty() {
+            return Ok(found);
+        }
+    }
+    Err(LandmarkError::FlatteningDegenerate(
+        bad_faces(mesh, f).len(),
+    ))
+}
+
 /// Up to [`REBUILDS_PER_ROUND`] linear Beltrami rebuilds of `f` around its bad faces, each
 /// with their `|μ|` lowered to [`REPAIRED_ABS_MU`]; returns the faces still bad.
 fn rebuild_bad_faces(

@@ -7,9 +7,13 @@
 //! ([`straightened`], [`target_positions`]), and the harmonic landmark-matching map with fold repair
 //! ([`match_landmarks`]).
 //!
-//! Depends on `bhf-mesh` only; the stitching stage calls it once per subproblem.
+//! A coarse matching of the whole disk ([`match_coarsely`]) first moves curves that are far
+//! from shared targets.
+//!
+//! Depends on `bhf-mesh` (and `spade` for the coarse Delaunay triangulation); the stitching stage calls it once per subproblem.
 
 mod align;
+mod coarse;
 mod convex_flatten;
 mod curves;
 mod disk;
@@ -20,6 +24,7 @@ mod straighten;
 mod targets;
 
 pub use align::{align_to_targets, Alignment, Mobius};
+pub use coarse::{match_coarsely, CoarseMatching, COARSE_SPACING};
 pub use curves::{
     check_curves, surface_fractions, target_positions, target_positions_at,
     target_positions_in_disk, trace_curve, Curve, FundusTracer,
@@ -27,8 +32,9 @@ pub use curves::{
 pub use disk::{cut_to_disk, disk_faces, patch_of_faces, Patch, Trimmed, PENINSULA_FRACTION};
 pub use error::LandmarkError;
 pub use flatten::{
-    flatten_to_disk, Flattening, FlatteningRepair, FLATTENING_MAX_ABS_MU, MIN_JACOBIAN_RATIO,
+    flatten_to_disk, mend_bad_faces, Flattening, FlatteningRepair, FLATTENING_MAX_ABS_MU,
+    MIN_JACOBIAN_RATIO,
 };
-pub use matching::{match_landmarks, Matching, MATCHING_MAX_ABS_MU};
+pub use matching::{match_landmarks, match_landmarks_under, Matching, MATCHING_MAX_ABS_MU};
 pub use straighten::straightened;
 pub use targets::check_targets;

@@ -46,6 +46,17 @@ pub fn match_landmarks(
     region: &[bool],
     landmarks: &[(usize, C64)],
 ) -> Result<Matching, LandmarkError> {
+    match_landmarks_under(mesh, start, region, landmarks, MATCHING_MAX_ABS_MU)
+}
+
+/// [`match_landmarks`] with the cap `max_abs_mu` instead of [`MATCHING_MAX_ABS_MU`].
+pub fn match_landmarks_under(
+    mesh: &TriMesh,
+    start: &[C64],
+    region: &[bool],
+    landmarks: &[(usize, C64)],
+    max_abs_mu: f64,
+) -> Result<Matching, LandmarkError> {
     let (sub, original) = submesh(mesh, region)?;
     let mut local = vec![usize::MAX; mesh.num_vertices()];
     for (i, &v) in original.iter().enumerate() {
@@ -62,7 +73,7 @@ pub fn match_landmarks(
         goals.push((i, target));
     }
     let mut f: Vec<C64> = original.iter().map(|&v| start[v]).collect();
-    let cap = map_quality(&sub, &f).max_abs_mu.max(MATCHING_MAX_ABS_MU);
+    let cap = map_quality(&sub, &f).max_abs_mu.max(max_abs_mu);
     let mut solver = LinearBeltramiSolver::new(&sub, &coefficients(&sub, &f), &fixed)?;
     let (mut reached, mut stage, mut solves, mut stages) = (0.0f64, 1.0f64, 0, 0);
     while reached < 1.0 {
