@@ -132,6 +132,7 @@ fn a_cohort_runs_every_good_subject_and_names_the_broken_one() {
             "desc-curves_dseg.label.gii",
             "space-disk_flat.png",
             "qa.png",
+            "space-fsaverage5_sulc.shape.gii",
             "summary.json",
         ] {
             assert!(
@@ -160,6 +161,46 @@ fn a_cohort_runs_every_good_subject_and_names_the_broken_one() {
         assert!(inputs
             .iter()
             .all(|i| i["sha256"].as_str().unwrap().len() == 64));
+    }
+    // On the template's vertices: sub-01 is fsaverage5 itself and gets its own sulcal depth
+    // back; sub-03, the same hemisphere with its vertices renumbered, the same values.
+    let sulc_at_template = |name: &str| -> Vec<f64> {
+        let path = out
+            .join(&name[..6])
+            .join("anat")
+            .join(format!("{name}_space-fsaverage5_sulc.shape.gii"));
+        bhf_io::read_vertex_data(&path).unwrap().remove(0).values
+    };
+    let own = bhf_io::read_vertex_data(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/fsaverage5/sulc_left.gii.gz"
+    )))
+    .unwrap()
+    .remove(0)
+    .values;
+    let (first, renumbered) = (
+        sulc_at_template("sub-01_hemi-L"),
+        sulc_at_template("sub-03_hemi-L"),
+    );
+    assert_eq!(first.len(), 10242);
+    let scale = own.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let cortex: Vec<usize> = (0..10242).filter(|&v| first[v].is_finite()).collect();
+    assert_eq!(
+        cortex.len(),
+        9970,
+        "the template's cortex, NaN on its medial wall"
+    );
+    for &v in &cortex {
+        assert!(
+            (first[v] - own[v]).abs() <= 1e-6 * scale,
+            "vertex {v}: {} vs {}",
+            first[v],
+            own[v]
+        );
+        assert!(
+            (renumbered[v] - first[v]).abs() <= 1e-6 * scale,
+            "vertex {v}"
+        );
     }
     // The broken one wrote nothing but its record.
     let broken = out.join("sub-04/anat/sub-04_hemi-L_summary.json");
@@ -190,6 +231,22 @@ fn a_cohort_runs_every_good_subject_and_names_the_broken_one() {
     assert_eq!(row("01", "lh")[4], "10242");
     // Figures rounded to what a person reads.
     assert!(row("01", "rh")[5].len() <= 6, "{:?}", row("01", "rh"));
+    // The group's mean and deviation on the template: over sub-01, -02 and -03 for lh.
+    let group_map = |desc: &str| {
+        let path = out.join(format!(
+            "group/hemi-L_space-fsaverage5_desc-{desc}_sulc.shape.gii"
+        ));
+        bhf_io::read_vertex_data(&path).unwrap().remove(0).values
+    };
+    let (mean, sd) = (group_map("mean"), group_map("sd"));
+    let second = sulc_at_template("sub-02_hemi-L");
+    for &v in &cortex {
+        let values = [first[v], second[v], renumbered[v]];
+        let m = values.iter().sum::<f64>() / 3.0;
+        let s = (values.iter().map(|x| (x - m).powi(2)).sum::<f64>() / 2.0).sqrt();
+        assert!((mean[v] - m).abs() <= 1e-6 * scale, "vertex {v}");
+        assert!((sd[v] - s).abs() <= 1e-6 * scale, "vertex {v}");
+    }
     let report = std::fs::read_to_string(out.join("report.html")).unwrap();
     for name in names {
         assert!(report.contains(&format!("<tr id=\"{name}\">")), "{name}");
@@ -211,6 +268,8 @@ fn the_shipped_targets_are_what_bhf_targets_writes_for_the_landmark_set() {
         .args([
             "targets",
             "configs/cortex_fsaverage5_named.toml",
+            "--space",
+            "fsaverage5",
             "--output",
         ])
         .arg(&written)
@@ -224,7 +283,7 @@ fn the_shipped_targets_are_what_bhf_targets_writes_for_the_landmark_set() {
     );
     assert!(
         std::fs::read(&written).unwrap() == std::fs::read(root.join("data/fsaverage5/targets.json")).unwrap(),
-        "data/fsaverage5/targets.json is stale: rewrite it with `bhf targets configs/cortex_fsaverage5_named.toml --output data/fsaverage5/targets.json`"
+        "data/fsaverage5/targets.json is stale: rewrite it with `bhf targets configs/cortex_fsaverage5_named.toml --space fsaverage5 --output data/fsaverage5/targets.json`"
     );
 }
 

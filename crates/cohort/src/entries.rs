@@ -5,7 +5,9 @@
 use crate::discover::{discover, Found, HemiName};
 use crate::shipped::{write_if_changed, write_shipped};
 use anyhow::{bail, Context, Result};
-use bhf_cortex::{files, output_name, read_landmark_set, CortexJob, Hemi, MedialWall, OUTPUTS};
+use bhf_cortex::{
+    files, output_files, output_name, read_landmark_set, targets_space, CortexJob, Hemi, MedialWall,
+};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -74,6 +76,10 @@ pub fn prepare_entries(cohort: &Cohort) -> Result<Vec<Entry>> {
     let output_dir = absolute(&cohort.output_dir)?;
     let found = discover(&subjects_dir, &cohort.labels)?;
     let template = template_table(cohort.template.as_deref(), &output_dir)?;
+    let space = match template.get("targets") {
+        Some(toml::Value::String(path)) => targets_space(Path::new(path))?,
+        _ => None,
+    };
     let description = dataset_description(&subjects_dir);
     write_if_changed(
         &output_dir.join("dataset_description.json"),
@@ -85,7 +91,14 @@ pub fn prepare_entries(cohort: &Cohort) -> Result<Vec<Entry>> {
     let mut entries = Vec::new();
     for subject in &found {
         for &hemi in &hemis {
-            entries.push(entry(subject, hemi, &template, &output_dir, cohort)?);
+            entries.push(entry(
+                subject,
+                hemi,
+                &template,
+                space.as_deref(),
+                &output_dir,
+                cohort,
+            )?);
         }
     }
     Ok(entries)
@@ -162,6 +175,7 @@ fn entry(
     subject: &Found,
     hemi: HemiName,
     template: &toml::Table,
+    space: Option<&str>,
     output_dir: &Path,
     cohort: &Cohort,
 ) -> Result<Entry> {
@@ -173,7 +187,7 @@ fn entry(
         HemiName::Lh => Hemi::Lh,
         HemiName::Rh => Hemi::Rh,
     };
-    let outputs: Vec<String> = OUTPUTS
+    let outputs: Vec<String> = output_files(space)
         .iter()
         .map(|f| shown(&anat.join(output_name(f, Some(label), Some(side)))))
         .collect();

@@ -3,6 +3,7 @@
 //! report pages.
 
 use crate::entries::{prepare_entries, Cohort, Entry};
+use crate::group_maps::write_group_maps;
 use crate::report::{report_page, subject_page};
 use crate::shipped::write_if_changed;
 use crate::thumbnail::thumbnail;
@@ -109,8 +110,9 @@ pub const MIN_ROWS_FOR_SPREAD: usize = 4;
 pub const MAX_LANDMARK_ERROR: f64 = 1e-6;
 
 /// The group level of `cohort`: reads every entry's summary or error, writes `cohort.tsv`,
-/// `cohort.json`, the thumbnails (`sub-<label>/figures/`), `report.html` and one
-/// `sub-<label>.html` per subject into the output folder.
+/// `cohort.json`, the cohort's mean and deviation maps on the template (`group/`), the
+/// thumbnails (`sub-<label>/figures/`), `report.html` and one `sub-<label>.html` per subject
+/// into the output folder.
 pub fn group(cohort: &Cohort) -> Result<GroupOutcome> {
     let entries = prepare_entries(cohort)?;
     let output_dir = std::path::absolute(&cohort.output_dir)?;
@@ -119,7 +121,13 @@ pub fn group(cohort: &Cohort) -> Result<GroupOutcome> {
     for row in &mut rows {
         flag(row, &rules);
     }
-    let mut files = Vec::new();
+    let mut files = write_group_maps(&entries, &rows, &output_dir)?;
+    // The group figure, if any, is the last file written there; the report shows it.
+    let figure = files
+        .last()
+        .filter(|p| p.extension().is_some_and(|e| e == "png"))
+        .and_then(|p| p.strip_prefix(&output_dir).ok())
+        .map(|p| p.display().to_string());
     for row in &mut rows {
         if let (Some(qa), Some(thumb)) = (&row.qa, &row.thumbnail) {
             let written = thumbnail(&output_dir.join(qa), &output_dir.join(thumb));
@@ -150,7 +158,7 @@ pub fn group(cohort: &Cohort) -> Result<GroupOutcome> {
     }
     put(
         "report.html",
-        report_page(&rows, &rules, &cohort.subjects_dir),
+        report_page(&rows, &rules, &cohort.subjects_dir, figure.as_deref()),
     )?;
     Ok(GroupOutcome { rows, rules, files })
 }

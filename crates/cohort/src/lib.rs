@@ -7,7 +7,8 @@
 //! the shipped landmark set and shared targets as defaults ([`prepare_entries`]), running each
 //! in a process of its own so that one failure (or a crash) stops no other
 //! ([`run_participants`]), and the group level: the table, the thumbnails, the report pages
-//! ([`group`]).
+//! ([`group`]), the cohort's mean and deviation maps on the template's vertices
+//! ([`write_group_maps`]).
 //!
 //! Depends on `bhf-cortex` (the config, the file conventions, the output names) and `bhf-io`
 //! (atomic writes); the numerics run in the child processes.
@@ -15,6 +16,7 @@
 mod discover;
 mod entries;
 mod group;
+mod group_maps;
 mod participant;
 mod report;
 mod shipped;
@@ -23,4 +25,5 @@ mod thumbnail;
 pub use discover::{discover, Found, HemiName};
 pub use entries::{prepare_entries, Cohort, Entry, Status};
 pub use group::{group, Flag, GroupOutcome, Row};
+pub use group_maps::{group_map, write_group_maps, GroupMap};
 pub use participant::{run_participants, RunOutcome};

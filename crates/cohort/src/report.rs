@@ -49,7 +49,12 @@ document.getElementById('loaded').textContent=ok+' of '+imgs.length+' images loa
 "#;
 
 /// `report.html`: every row, the rules, the counts.
-pub fn report_page(rows: &[Row], rules: &Rules, subjects_dir: &Path) -> String {
+pub fn report_page(
+    rows: &[Row],
+    rules: &Rules,
+    subjects_dir: &Path,
+    group_figure: Option<&str>,
+) -> String {
     let count = |f: Flag| rows.iter().filter(|r| r.flag == f).count();
     let mut html = String::new();
     let _ = write!(
@@ -71,7 +76,15 @@ pub fn report_page(rows: &[Row], rules: &Rules, subjects_dir: &Path) -> String {
     for r in order {
         html += &table_row(r);
     }
-    html += "</tbody></table>\n<p class=\"muted\" id=\"loaded\"></p>\n<script>";
+    html += "</tbody></table>\n";
+    if let Some(figure) = group_figure {
+        let _ = write!(
+            html,
+            "<h2>The cohort on the template</h2>\n<p>Each good subject's sulcal depth sampled at the template's vertices through the two disk maps, then its mean and standard deviation per vertex (<code>group/</code>; the medial wall blank).</p>\n<p><img src=\"{0}\" alt=\"group maps\" style=\"max-width:100%\"></p>\n",
+            esc(figure)
+        );
+    }
+    html += "<p class=\"muted\" id=\"loaded\"></p>\n<script>";
     html += SCRIPT;
     html += "</script></body></html>\n";
     html

@@ -6,6 +6,7 @@ use crate::files::files;
 use crate::job::{CortexJob, CurveSource, CurveTarget, Hemi, MedialWall};
 use crate::landmark_set::{read_landmark_set, transfer};
 use crate::subdivision::Subdivision;
+use crate::targets::TemplateDisk;
 use anyhow::{bail, Context, Result};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -34,6 +35,8 @@ pub struct Inputs {
     /// The vertices sent to the disk's centre and onto its positive real axis (a landmark
     /// set's `centre` and `axis`), if given.
     pub anchors: Option<[usize; 2]>,
+    /// The shared targets' template disk, when they carry one.
+    pub template: Option<TemplateDisk>,
     pub subdivision: Subdivision,
     /// Which hemisphere, when the config or the subject says.
     pub hemi: Option<Hemi>,
@@ -207,7 +210,8 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
             shown(dir)
         );
     }
-    let (curves, anchors) = curves(job, files.hemi, sphere.as_deref(), count, &mut digest)?;
+    let (curves, anchors, template) =
+        curves(job, files.hemi, sphere.as_deref(), count, &mut digest)?;
     let input_triangles = white.triangles;
     let (subdivision, triangles) = subdivided?;
     let curves = curves
@@ -252,6 +256,7 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
         sulc,
         curves,
         anchors,
+        template,
         subdivision,
         hemi: files.hemi,
         surface: shown(&files.white),
@@ -309,7 +314,7 @@ fn curves(
     sphere: Option<&[[f64; 3]]>,
     count: usize,
     digest: &mut Hashed,
-) -> Result<(Vec<InputCurve>, Option<[usize; 2]>)> {
+) -> Result<CurvesIn> {
     let check = |name: &str, v: usize| -> Result<usize> {
         if v >= count {
             bail!("curve {name}: vertex id {v} is out of range (the surface has {count} vertices)");
@@ -354,8 +359,10 @@ fn curves(
         }
         (Some(path), true) => from_landmark_set(path, hemi, sphere, digest)?,
     };
+    let mut template = None;
     if let Some(path) = &job.targets {
         let shared = read_targets(path, digest)?;
+        template = shared.disk.clone();
         let this = crate::targets::seen_as(hemi, job.mirror);
         if let (Some(theirs), Some(this)) = (shared.seen_as, this) {
             if theirs != this {
@@ -380,8 +387,11 @@ fn curves(
             curve.fractions = shared.fractions.get(&curve.name).cloned();
         }
     }
-    Ok((curves, anchors))
+    Ok((curves, anchors, template))
 }
+
+/// A job's curves, its normalization anchors and its shared targets' template disk.
+type CurvesIn = (Vec<InputCurve>, Option<[usize; 2]>, Option<TemplateDisk>);
 
 /// A landmark set's curves carried to this hemisphere through its sphere.
 fn from_landmark_set(
@@ -520,6 +530,9 @@ fn read_targets(path: &Path, digest: &mut Hashed) -> Result<crate::targets::Targ
         if let Some(problem) = crate::targets::fractions_problem(fractions, points) {
             bail!("{}: the fractions of curve {name} {problem}", shown(path));
         }
+    }
+    if let Some(problem) = targets.disk.as_ref().and_then(|d| d.problem()) {
+        bail!("{}: the template's disk {problem}", shown(path));
     }
     Ok(targets)
 }

@@ -45,14 +45,14 @@ pub use job::{
     Mode, Subject, SurfaceKind,
 };
 pub use landmark_set::{read_landmark_set, LandmarkSet, NamedCurve};
-pub use outputs::{output_name, output_paths, write_outputs, OUTPUTS};
+pub use outputs::{output_files, output_name, output_paths, write_outputs, OUTPUTS};
 pub use prepare::{prepare, FlatteningReport, PlannedCurve, Prepared, TrimmedFaces};
 pub use registration::{register, Alignment, RegistrationJob, RegistrationSummary};
 pub use resample::{read_disk_map, resample, DiskMap, DiskMapKind, Resampling};
 pub use run::{finish, run, run_keeping};
 pub use subdivision::Subdivision;
 pub use summary::{hex, peak_resident_mb, share_one_heap, Provenance, Quality, Stage, Summary};
-pub use targets::{compute_targets, Targets};
+pub use targets::{compute_targets, targets_space, Targets, TemplateDisk};
 pub use work::{
     assemble_dir, plan_to_dir, solve_file, FileEntry, Manifest, SolveReport, UnitEntry,
 };

@@ -7,6 +7,8 @@ use crate::inputs::shown;
 use crate::job::Hemi;
 use crate::prepare::Prepared;
 use crate::qa::{flat_figure, qa_figure};
+use crate::resample::{resample, DiskMap};
+use crate::targets::{seen_as, TemplateDisk};
 use anyhow::{Context, Result};
 use bhf_io::{DataArray, MeshData, OutputSet, StringArray};
 use bhf_mesh::{differentials, Differential, TriMesh, C64};
@@ -61,11 +63,26 @@ pub fn output_name(file: &str, participant: Option<&str>, hemi: Option<Hemi>) ->
     format!("sub-{label}{side}_{rest}")
 }
 
-/// The final paths of the outputs of `prepared` in `dir`, in the order of [`OUTPUTS`] (the
-/// summary last).
+/// The files a job writes: [`OUTPUTS`], and with a template disk of shared targets named
+/// `space`, the sulcal depth at the template's vertices (`space-<space>_sulc.shape.gii`),
+/// before the summary.
+pub fn output_files(space: Option<&str>) -> Vec<String> {
+    let mut files: Vec<String> = OUTPUTS.iter().map(|f| f.to_string()).collect();
+    if let Some(space) = space {
+        files.insert(files.len() - 1, template_sulc_file(space));
+    }
+    files
+}
+
+fn template_sulc_file(space: &str) -> String {
+    format!("space-{space}_sulc.shape.gii")
+}
+
+/// The final paths of the outputs of `prepared` in `dir`, in the order of [`output_files`]
+/// (the summary last).
 pub fn output_paths(dir: &Path, prepared: &Prepared) -> Vec<PathBuf> {
     let participant = prepared.provenance.participant.as_deref();
-    OUTPUTS
+    output_files(prepared.template.as_ref().map(|t| t.space.as_str()))
         .iter()
         .map(|f| dir.join(output_name(f, participant, prepared.hemi)))
         .collect()
@@ -94,6 +111,10 @@ pub fn write_outputs(
         curve_labels: put(10)?,
         flat_png: put(11)?,
         qa_png: put(12)?,
+        template_sulc: match prepared.template {
+            Some(_) => Some(put(13)?),
+            None => None,
+        },
     };
     let map = &outcome.map;
     let d = differentials(mesh, map);
@@ -112,7 +133,11 @@ pub fn write_outputs(
                 },
             );
             meshes?;
-            Ok(figure?)
+            figure?;
+            match (&paths.template_sulc, &prepared.template) {
+                (Some(path), Some(template)) => write_template_sulc(path, prepared, map, template),
+                _ => Ok(()),
+            }
         },
         || -> Result<()> {
             let qa = qa_figure(
@@ -145,6 +170,8 @@ struct Staged {
     curve_labels: PathBuf,
     flat_png: PathBuf,
     qa_png: PathBuf,
+    /// With a template disk: the sulcal depth at the template's vertices.
+    template_sulc: Option<PathBuf>,
 }
 
 /// The VTK and GIFTI files of the map and its curves.
@@ -416,13 +443,60 @@ fn write_label_file(
     Ok(())
 }
 
-/// The file metadata Workbench reads the hemisphere from, when the job knows it.
-fn structure_meta(prepared: &Prepared) -> Vec<(&'static str, &'static str)> {
-    let structure = prepared.hemi.map(|h| match h {
+/// The sulcal depth at the template's vertices (NaN off the template's disk, on its medial
+/// wall), each taken where the template vertex's disk position falls in this map's
+/// triangles: FreeSurfer users know this as resampling to the template through `sphere.reg`,
+/// here through the landmark-consistent disk. The template's hemisphere is the one this disk
+/// shows (a mirrored right one shows a left one).
+fn write_template_sulc(
+    path: &Path,
+    prepared: &Prepared,
+    map: &[C64],
+    template: &TemplateDisk,
+) -> Result<()> {
+    let from = DiskMap {
+        uv: map.to_vec(),
+        faces: prepared.faces.clone(),
+        surface_vertex: prepared.original.clone(),
+        surface_vertices: prepared.surface_vertices,
+    };
+    let to = DiskMap {
+        uv: template.uv.iter().map(|&[x, y]| C64::new(x, y)).collect(),
+        faces: template.faces.clone(),
+        surface_vertex: template.surface_vertex.clone(),
+        surface_vertices: template.surface_vertices,
+    };
+    let mut sulc = vec![f64::NAN; prepared.surface_vertices];
+    for (&v, &d) in prepared.original.iter().zip(&prepared.sulc) {
+        sulc[v] = d;
+    }
+    let sampled = resample(&from, &to, &sulc)?;
+    let side = seen_as(prepared.hemi, prepared.mirror);
+    let meta: Vec<(&str, &str)> = side
+        .map(|h| ("AnatomicalStructurePrimary", structure_name(h)))
+        .into_iter()
+        .collect();
+    bhf_io::write_gifti_data_with_metadata(
+        path,
+        &[DataArray::new("sulc", 1, sampled.values)],
+        template.surface_vertices,
+        &meta,
+    )?;
+    Ok(())
+}
+
+fn structure_name(hemi: Hemi) -> &'static str {
+    match hemi {
         Hemi::Lh => "CortexLeft",
         Hemi::Rh => "CortexRight",
-    });
-    structure
+    }
+}
+
+/// The file metadata Workbench reads the hemisphere from, when the job knows it.
+fn structure_meta(prepared: &Prepared) -> Vec<(&'static str, &'static str)> {
+    prepared
+        .hemi
+        .map(structure_name)
         .map(|s| ("AnatomicalStructurePrimary", s))
         .into_iter()
         .collect()

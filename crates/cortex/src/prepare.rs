@@ -7,6 +7,7 @@ use crate::job::{CortexJob, CurveTarget, Hemi, Mode, SurfaceKind};
 use crate::orient::{anterior_left, orientation_turn};
 use crate::subdivision::Subdivision;
 use crate::summary::{peak_resident_mb, Provenance, Stage, StageClock};
+use crate::targets::TemplateDisk;
 use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{
@@ -59,6 +60,8 @@ pub struct Prepared {
     pub provenance: Provenance,
     /// With shared targets: the disk automorphism applied to the flattening first.
     pub alignment: Option<AlignmentReport>,
+    /// The shared targets' template disk, when they carry one: the `space-<template>` outputs.
+    pub template: Option<TemplateDisk>,
 }
 
 /// The automorphism `z ↦ e^{iθ} (z − a) / (1 − ā z)` that brought the curves closest to their
@@ -338,6 +341,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         mirror: job.mirror,
         provenance: Provenance::of(job, inputs),
         alignment,
+        template: inputs.template.clone(),
         uv: flat.uv.iter().map(|z| [z.re, z.im]).collect(),
         flattening: FlatteningReport {
             convex_fallback: flat.repair.convex_fallback,

@@ -1,12 +1,14 @@
 //! Shared targets (`bhf targets`): where each named curve of a template goes in the disk, so
 //! that a curve lands at the same disk positions on every subject.
 
+use crate::assemble::{assemble_map, groundwork_on, Groundwork};
 use crate::inputs::read_inputs;
-use crate::job::{CortexJob, Hemi};
+use crate::job::{CortexJob, CurveTarget, Hemi};
 use crate::prepare::{prepare, PlannedCurve, Prepared};
 use crate::summary::hex;
 use anyhow::Result;
 use bhf_landmarks::{surface_fractions, Curve};
+use bhf_stitch::solve_units_beside;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -26,6 +28,87 @@ pub struct Targets {
     /// known: a job seen as the other refuses these targets.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seen_as: Option<Hemi>,
+    /// The template's own disk (`bhf targets --space NAME`): a job given these targets also
+    /// writes its data at the template's vertices (`space-NAME_…` outputs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disk: Option<TemplateDisk>,
+}
+
+/// Where the template's vertices are in the disk its curves' targets are in (its
+/// landmark-matching map): a subject's data is sampled there, through the subject's own map,
+/// to put it on the template's vertices.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TemplateDisk {
+    /// The template's name, as in BIDS `space-<space>` (letters and digits).
+    pub space: String,
+    /// Vertices of the template's surface.
+    pub surface_vertices: usize,
+    /// Per disk vertex: its template surface vertex and its disk position.
+    pub surface_vertex: Vec<usize>,
+    pub uv: Vec<[f64; 2]>,
+    /// The disk's triangles (disk vertex ids).
+    pub faces: Vec<[usize; 3]>,
+}
+
+impl TemplateDisk {
+    /// What is wrong with it, if anything: a name that is no BIDS label, ids out of range,
+    /// positions not finite or off the disk.
+    pub fn problem(&self) -> Option<String> {
+        let n = self.uv.len();
+        if self.space.is_empty() || !self.space.chars().all(|c| c.is_ascii_alphanumeric()) {
+            return Some(format!(
+                "its space {:?} is not letters and digits",
+                self.space
+            ));
+        }
+        if self.surface_vertex.len() != n {
+            return Some(format!(
+                "has {} surface ids for {n} disk vertices",
+                self.surface_vertex.len()
+            ));
+        }
+        if let Some(v) = self
+            .surface_vertex
+            .iter()
+            .find(|&&v| v >= self.surface_vertices)
+        {
+            return Some(format!(
+                "names surface vertex {v} of {}",
+                self.surface_vertices
+            ));
+        }
+        if let Some(k) = self
+            .uv
+            .iter()
+            .position(|&[x, y]| !(x.is_finite() && y.is_finite() && x * x + y * y <= 1.0 + 1e-9))
+        {
+            return Some(format!("puts disk vertex {k} off the unit disk"));
+        }
+        if let Some(t) = self.faces.iter().find(|t| t.iter().any(|&v| v >= n)) {
+            return Some(format!("has a triangle {t:?} beyond its {n} vertices"));
+        }
+        None
+    }
+}
+
+/// The name of the template disk a targets file carries (`bhf targets --space`), if any.
+pub fn targets_space(path: &std::path::Path) -> Result<Option<String>> {
+    /// Only the disk's name is read; the rest of the file is checked by the jobs.
+    #[derive(Deserialize)]
+    struct Named {
+        disk: Option<SpaceOnly>,
+    }
+    #[derive(Deserialize)]
+    struct SpaceOnly {
+        space: String,
+    }
+    use anyhow::Context;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read the targets", path.display()))?;
+    let named: Named = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a targets file of bhf targets", path.display()))?;
+    Ok(named.disk.map(|d| d.space))
 }
 
 /// The hemisphere a disk shows: `hemi`, or the other one when mirrored.
@@ -38,11 +121,38 @@ pub fn seen_as(hemi: Option<Hemi>, mirror: bool) -> Option<Hemi> {
 
 /// The targets of the template `job` (its config text `config`): where each vertex of each
 /// of its curves goes in its disk (on the straightened curve, unless the config gives a
-/// target), with the fraction of the curve's surface arc length at that vertex.
-pub fn compute_targets(job: &CortexJob, config: &[u8]) -> Result<Targets> {
-    let inputs = read_inputs(job, config)?;
+/// target), with the fraction of the curve's surface arc length at that vertex; with `space`,
+/// also the template's own disk under that name (its landmark-matching map, solved and
+/// assembled here, no file written).
+pub fn compute_targets(job: &CortexJob, config: &[u8], space: Option<&str>) -> Result<Targets> {
+    let mut inputs = read_inputs(job, config)?;
     let (prepared, _, _) = prepare(job, &inputs)?;
-    targets_of(&prepared)
+    let mut targets = targets_of(&prepared)?;
+    if let Some(space) = space {
+        // The template's disk is the map a job of the template itself gets from these
+        // targets, alignment and all: then a subject that is the template lands on it exactly.
+        for curve in &mut inputs.curves {
+            curve.target = CurveTarget::Polyline(targets.curves[&curve.name].clone());
+            curve.fractions = targets.fractions.get(&curve.name).cloned();
+        }
+        let (prepared, units, patch) = prepare(job, &inputs)?;
+        let (solutions, groundwork) =
+            solve_units_beside(&units, |_| {}, || groundwork_on(&prepared, patch));
+        let Groundwork { mesh, bands, .. } = groundwork?;
+        let outcome = assemble_map(&prepared, &mesh, bands, &solutions?)?;
+        let disk = TemplateDisk {
+            space: space.to_string(),
+            surface_vertices: prepared.surface_vertices,
+            surface_vertex: prepared.original.clone(),
+            uv: outcome.map.iter().map(|z| [z.re, z.im]).collect(),
+            faces: prepared.faces.clone(),
+        };
+        if let Some(problem) = disk.problem() {
+            anyhow::bail!("--space {space}: the template's disk {problem}");
+        }
+        targets.disk = Some(disk);
+    }
+    Ok(targets)
 }
 
 /// The targets of a prepared template (see [`compute_targets`]).
@@ -68,6 +178,7 @@ pub fn targets_of(prepared: &Prepared) -> Result<Targets> {
             .map(|c| (c.name.clone(), fractions(c)))
             .collect(),
         seen_as: seen_as(prepared.hemi, prepared.mirror),
+        disk: None,
     })
 }
 

@@ -78,6 +78,11 @@ pub struct TargetsArgs {
     /// The targets file (JSON): each named curve's target polyline in the disk.
     #[arg(long)]
     pub output: PathBuf,
+    /// Also store the template's own disk under this name (BIDS `space-<NAME>`, e.g.
+    /// `fsaverage5`): every job given these targets then writes its sulcal depth at the
+    /// template's vertices too (`space-<NAME>_sulc.shape.gii`).
+    #[arg(long, value_name = "NAME")]
+    pub space: Option<String>,
 }
 
 pub fn targets(args: &TargetsArgs) -> Result<()> {
@@ -88,7 +93,7 @@ pub fn targets(args: &TargetsArgs) -> Result<()> {
             shown(&args.config)
         );
     };
-    let targets = bhf_cortex::compute_targets(&job, text.as_bytes())?;
+    let targets = bhf_cortex::compute_targets(&job, text.as_bytes(), args.space.as_deref())?;
     let outputs = OutputSet::new();
     let brief = Brief::new("targets").figure("curves", "/curves");
     summary::emit(outputs, &targets, Some(&args.output), brief)

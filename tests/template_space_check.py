@@ -1,0 +1,48 @@
+"""Reads a cohort's maps on the template's vertices with nibabel (PyPI) and checks what they
+promise. Usage: template_space_check.py COHORT_OUTPUT_DIR VERTICES WALL_VERTICES
+
+Every participant's `*_space-<template>_sulc.shape.gii` holds one value per template vertex,
+NaN exactly on the template's medial wall, and says it lies on the left template
+(AnatomicalStructurePrimary CortexLeft: a right hemisphere is mirrored onto the left
+template's disk); the group level's mean and standard deviation of each hemisphere equal
+numpy's over those files."""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import nibabel as nib
+
+
+def require(condition, message):
+    if not condition:
+        sys.exit(message)
+
+
+def values(path, vertices, wall):
+    image = nib.load(path)
+    data = image.agg_data()
+    require(data.shape == (vertices,), f"{path}: shape {data.shape}, not ({vertices},)")
+    require(int(np.isnan(data).sum()) == wall, f"{path}: {int(np.isnan(data).sum())} NaN, not the template's {wall} medial-wall vertices")
+    structure = image.meta.get("AnatomicalStructurePrimary") or image.darrays[0].meta.get("AnatomicalStructurePrimary")
+    require(structure == "CortexLeft", f"{path}: AnatomicalStructurePrimary {structure}")
+    return data.astype(np.float64)
+
+
+def main():
+    out, vertices, wall = Path(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+    for side in ["L", "R"]:
+        files = sorted(out.glob(f"sub-*/anat/sub-*_hemi-{side}_space-*_sulc.shape.gii"))
+        require(files, f"{out}: no hemi-{side} maps on the template")
+        maps = np.stack([values(f, vertices, wall) for f in files])
+        space = files[0].name.split("_space-")[1].split("_")[0]
+        group = {desc: nib.load(out / "group" / f"hemi-{side}_space-{space}_desc-{desc}_sulc.shape.gii").agg_data() for desc in ["mean", "sd"]}
+        cortex = ~np.isnan(maps[0])
+        scale = np.abs(maps[:, cortex]).max()
+        require(np.abs(group["mean"][cortex] - maps[:, cortex].mean(0)).max() <= 1e-6 * scale, f"hemi-{side}: the group mean is not the mean")
+        if len(files) > 1:
+            require(np.abs(group["sd"][cortex] - maps[:, cortex].std(0, ddof=1)).max() <= 1e-6 * scale, f"hemi-{side}: the group deviation is not the deviation")
+        print(f"hemi-{side}: {len(files)} maps on {space}, group mean and deviation checked")
+
+
+main()
