@@ -40,7 +40,7 @@ def main():
     try:
         subjects = work / "subjects"
         subprocess.run([sys.executable, str(ROOT / "tests" / "make_cohort.py"), str(subjects),
-                        "--copies", str(max(args.subjects - 4, 0))], check=True, capture_output=True)
+                        "--copies", str(max(args.subjects - 4, 0)), "--templates-only"], check=True, capture_output=True)
         rows = []
         for jobs in [int(j) for j in args.jobs.split(",")]:
             out = work / f"out-{jobs}"

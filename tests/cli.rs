@@ -903,6 +903,76 @@ fn assert_fails_with(args: &[&str], expect: &[&str]) {
     }
 }
 
+/// With shared targets (their alignment, their template disk) the main job in stages, `bhf
+/// plan`, `solve` of each unit, `assemble`, writes the bytes of `bhf run`: the plan file
+/// carries the alignment and the template's disk through.
+#[test]
+fn a_job_on_shared_targets_in_stages_writes_the_bytes_of_one_run() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let dir = tempfile::tempdir().unwrap();
+    let text =
+        std::fs::read_to_string(format!("{root}/configs/cortex_fsaverage5_right_named.toml"))
+            .unwrap()
+            .replace("\"data/", &format!("\"{root}/data/"))
+            .replace(
+                "\"out/targets_fsaverage5.json\"",
+                &format!("\"{root}/data/fsaverage5/targets.json\""),
+            );
+    let config = dir.path().join("right.toml");
+    let one = dir.path().join("one");
+    let staged = dir.path().join("staged");
+    let with_output = |out: &Path| {
+        let body: String = text
+            .lines()
+            .map(|l| {
+                if l.starts_with("output_dir") {
+                    format!("output_dir = \"{}\"", path_str(out))
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        std::fs::write(&config, body + "\n").unwrap();
+    };
+    with_output(&one);
+    let s = bhf_ok(&["run", path_str(&config)]);
+    assert!(
+        s["alignment"]["rms_after"].as_f64().unwrap() > 0.0,
+        "{}",
+        s["alignment"]
+    );
+    let work = dir.path().join("work");
+    bhf_ok(&["plan", path_str(&config), "--work", path_str(&work)]);
+    let manifest = json(&std::fs::read(work.join("manifest.json")).unwrap());
+    for k in 0..manifest["units"].as_array().unwrap().len() {
+        let unit = work.join(format!("units/{k}.bin"));
+        let solution = work.join(format!("solutions/{k}.bin"));
+        bhf_ok(&["solve", path_str(&unit), "--output", path_str(&solution)]);
+    }
+    bhf_ok(&[
+        "assemble",
+        path_str(&work),
+        "--output-dir",
+        path_str(&staged),
+    ]);
+    let mut names: Vec<String> = std::fs::read_dir(&one)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert!(
+        names.contains(&"space-fsaverage5_sulc.shape.gii".to_string()),
+        "{names:?}"
+    );
+    for name in names.iter().filter(|n| *n != "summary.json") {
+        assert!(
+            std::fs::read(one.join(name)).unwrap() == std::fs::read(staged.join(name)).unwrap(),
+            "{name} differs"
+        );
+    }
+}
+
 #[test]
 fn plan_solve_assemble_refuse_bad_work_files_by_name() {
     let dir = tempfile::tempdir().unwrap();

@@ -259,6 +259,99 @@ fn a_cohort_runs_every_good_subject_and_names_the_broken_one() {
     assert!(page.contains("sub-02_hemi-L_qa.png") && page.contains("sha256"));
 }
 
+/// A subject's own curves as FreeSurfer path labels (`label/lh.central.label`, ...) replace
+/// the landmark set's transfer through `sphere.reg`: every curve or none.
+#[test]
+fn a_subjects_curve_labels_replace_the_landmark_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let subjects = dir.path().join("subjects");
+    let out = dir.path().join("derivatives");
+    freesurfer_hemisphere(&subjects.join("sub-01"), "lh", &|p| p, None);
+    let set = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/fsaverage5/landmarks.toml"
+    ))
+    .unwrap();
+    let table: toml::Table = toml::from_str(&set).unwrap();
+    let curves = table["curves"].as_array().unwrap();
+    let label = |name: &str, ends: &[i64]| {
+        let mut text = format!("#!ascii label\n{}\n", ends.len());
+        for v in ends {
+            text += &format!("{v} 0.0 0.0 0.0 0.0\n");
+        }
+        std::fs::write(subjects.join(format!("sub-01/label/lh.{name}.label")), text).unwrap();
+    };
+    let ends = |c: &toml::Value| -> Vec<i64> {
+        c["lh"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_integer().unwrap())
+            .collect()
+    };
+    let configs = || {
+        let listed = bhf(&[
+            "cohort",
+            path_str(&subjects),
+            path_str(&out),
+            "configs",
+            "--hemi",
+            "lh",
+        ]);
+        assert!(
+            listed.status.success(),
+            "{}",
+            String::from_utf8_lossy(&listed.stderr)
+        );
+        let entries: serde_json::Value = serde_json::from_slice(&listed.stdout).unwrap();
+        entries[0].clone()
+    };
+    // One curve's label only: the entry fails, naming the labels it lacks.
+    label("central", &ends(&curves[0]));
+    let entry = configs();
+    assert_eq!(entry["status"], "failed", "{entry}");
+    let error = entry["error"].as_str().unwrap();
+    assert!(
+        error.contains("lh.calcarine.label") && error.contains("or none"),
+        "{error}"
+    );
+    // Every curve's: its config traces them between each label's first and last vertices,
+    // reads the labels, and needs no landmark set.
+    for c in curves {
+        label(c["name"].as_str().unwrap(), &ends(c));
+    }
+    let entry = configs();
+    assert_eq!(entry["status"], "ready", "{entry}");
+    let text = std::fs::read_to_string(entry["config"].as_str().unwrap()).unwrap();
+    let config: toml::Table = toml::from_str(&text).unwrap();
+    assert!(!config.contains_key("landmarks"), "{text}");
+    let first = &config["curves"].as_array().unwrap()[0];
+    assert_eq!(first["name"].as_str(), curves[0]["name"].as_str());
+    assert_eq!(
+        first["trace"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_integer().unwrap())
+            .collect::<Vec<_>>(),
+        ends(&curves[0])
+    );
+    let inputs: Vec<&str> = entry["inputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert!(
+        inputs.iter().any(|p| p.ends_with("lh.central.label")),
+        "{inputs:?}"
+    );
+    assert!(
+        !inputs.iter().any(|p| p.ends_with("landmarks.toml")),
+        "{inputs:?}"
+    );
+}
+
 #[test]
 fn the_shipped_targets_are_what_bhf_targets_writes_for_the_landmark_set() {
     let dir = tempfile::tempdir().unwrap();

@@ -6,7 +6,8 @@ repository root, after `cargo build --release`, with Snakemake installed):
 
 The cohort is tests/make_cohort.py's (fsaverage5 written as FreeSurfer subjects with nibabel):
 sub-01, sub-02 (moved by up to 0.3 mm), sub-03 (left hemisphere only: its right one cannot be
-set up) and sub-04 (its lh.white cut short: its left plan fails). The workflow's outputs must
+set up), sub-04 (its lh.white cut short: its left plan fails) and sub-S1 (pycortex's S1, its own
+mesh and curve labels). The workflow's outputs must
 be the bytes `bhf cohort SUBJECTS_DIR OUTPUT_DIR participant` writes for the same subjects
 (summaries equal but for their timings and creation time), and the cohort table must name the
 two broken hemispheres. `local` also checks what each later run reruns (nothing; only a fixed
@@ -43,7 +44,7 @@ SLURM = [
 ]
 # The hemispheres tests/make_cohort.py's cohort can run, and the two it cannot.
 GOOD = ["sub-01_hemi-L", "sub-01_hemi-R", "sub-02_hemi-L", "sub-02_hemi-R", "sub-03_hemi-L",
-        "sub-04_hemi-R"]
+        "sub-04_hemi-R", "sub-S1_hemi-L", "sub-S1_hemi-R"]
 BROKEN = {"sub-03_hemi-R": "missing", "sub-04_hemi-L": "truncated"}
 STAGES = ["plan", "solve", "assemble"]
 

@@ -222,12 +222,28 @@ fn entry(
     // Every disk shows a left hemisphere: the shipped targets are a left one's, and one
     // orientation serves every subject.
     table.insert("mirror".into(), toml::Value::Boolean(hemi == HemiName::Rh));
+    let own = match own_curves(&table, folder, hemi.freesurfer()) {
+        Ok(own) => own,
+        Err(err) => {
+            entry.error = Some(format!("{err:#}"));
+            return Ok(entry);
+        }
+    };
+    if let Some((curves, _)) = &own {
+        table.remove("landmarks");
+        table.insert("curves".into(), curves.clone());
+    }
     let job = parsed(&table).with_context(|| match &cohort.template {
         Some(t) => format!("{}: the template", t.display()),
         None => "the cohort's default config".into(),
     })?;
     match inputs_of(&job, side) {
-        Ok(inputs) => entry.inputs = inputs,
+        Ok(inputs) => {
+            entry.inputs = inputs;
+            if let Some((_, labels)) = &own {
+                entry.inputs.extend(labels.iter().map(|p| shown(p)));
+            }
+        }
         Err(err) => {
             entry.error = Some(format!("{err:#}"));
             return Ok(entry);
@@ -243,6 +259,69 @@ fn entry(
     entry.config = Some(shown(&config));
     entry.status = Status::Ready;
     Ok(entry)
+}
+
+/// A subject's own curves for the landmark set of `table`, when its folder has them: a
+/// FreeSurfer label `label/<hemi>.<curve>.label` for every curve of the set (a path drawn in
+/// Freeview, say), its first and last vertices the curve's end points, traced along the
+/// subject's own fundus between them. Then the subject needs no `sphere.reg`. `None` when it
+/// has none of them; an error naming the missing ones when it has some.
+fn own_curves(
+    table: &toml::Table,
+    folder: &Path,
+    hemi: &str,
+) -> Result<Option<(toml::Value, Vec<PathBuf>)>> {
+    let Some(toml::Value::String(set)) = table.get("landmarks") else {
+        return Ok(None);
+    };
+    let names: Vec<String> = read_landmark_set(Path::new(set))?
+        .curves
+        .into_iter()
+        .map(|c| c.name)
+        .collect();
+    let paths: Vec<PathBuf> = names
+        .iter()
+        .map(|name| folder.join("label").join(format!("{hemi}.{name}.label")))
+        .collect();
+    let missing: Vec<String> = paths
+        .iter()
+        .filter(|p| !p.is_file())
+        .map(|p| shown(p))
+        .collect();
+    if missing.len() == paths.len() {
+        return Ok(None);
+    }
+    if !missing.is_empty() {
+        bail!(
+            "{}: has curve labels for some curves of the landmark set but not {} (give every curve, or none to reach them through sphere.reg)",
+            shown(folder),
+            missing.join(", ")
+        );
+    }
+    let mut curves = Vec::new();
+    for (name, path) in names.iter().zip(&paths) {
+        let label = bhf_io::read_label(path)?;
+        let (Some(&first), Some(&last)) = (label.vertices.first(), label.vertices.last()) else {
+            bail!("{}: the label has no vertex", shown(path));
+        };
+        if first == last {
+            bail!(
+                "{}: the label starts and ends at vertex {first}; a curve's label runs from one end to the other",
+                shown(path)
+            );
+        }
+        let mut curve = toml::Table::new();
+        curve.insert("name".into(), toml::Value::String(name.clone()));
+        curve.insert(
+            "trace".into(),
+            toml::Value::Array(vec![
+                toml::Value::Integer(first as i64),
+                toml::Value::Integer(last as i64),
+            ]),
+        );
+        curves.push(toml::Value::Table(curve));
+    }
+    Ok(Some((toml::Value::Array(curves), paths)))
 }
 
 /// The cortex job of a config table, checked as `bhf run` checks it.

@@ -66,22 +66,24 @@ pub struct Prepared {
 
 /// The automorphism `z ↦ e^{iθ} (z − a) / (1 − ā z)` that brought the curves closest to their
 /// shared targets, and their root mean square distance from them before and after.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AlignmentReport {
     pub a: [f64; 2],
     pub theta: f64,
     pub rms_before: f64,
     pub rms_after: f64,
     /// When the curves stayed farther than the local matchings reach: the coarse matching of
-    /// the whole disk that moved them next.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// the whole disk that moved them next. (Never skipped when `None`: the plan file's
+    /// bincode has no field names, and a skipped field would shift every one after it.)
+    #[serde(default)]
     pub coarse: Option<CoarseReport>,
 }
 
 /// The coarse matching of the whole disk (docs/method.md §7.3): its triangulation's vertices,
 /// the curve vertices it held on their targets, its solves and stages, the faces of the patch
-/// it mended, and the curves' rms distance from their targets after it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// it mended, and the curves' rms distance from their targets after it; or, when it could not
+/// reach them, why (the flattening then left as the alignment put it, the counts 0).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CoarseReport {
     pub vertices: usize,
     pub samples: usize,
@@ -89,6 +91,8 @@ pub struct CoarseReport {
     pub stages: usize,
     pub mended_faces: usize,
     pub rms_after: f64,
+    #[serde(default)]
+    pub unreachable: Option<String>,
 }
 
 /// Faces of the input surface the cut dropped besides the medial wall's.
@@ -664,32 +668,47 @@ fn align_to_shared(
                     .collect()
             })
             .collect();
-        let coarse = match_coarsely(mesh, uv, &goals).with_context(|| {
-            format!(
-                "the shared targets: the coarse matching of the whole disk cannot bring the curves to them (after the alignment, farthest: {}): a wrong curve file, curves in another order than their targets', or a sphere not registered to the targets' template?",
-                named.join(", ")
-            )
-        })?;
-        uv.copy_from_slice(&coarse.uv);
-        let after: Vec<C64> = points_of(curves, uv);
-        let rms_after = rms_between(&after, &targets);
-        tracing::info!(
-            "coarse matching of the whole disk ({} vertices, {} curve samples): {} solves, {} faces mended; the curves' rms distance {:.4} -> {:.4}",
-            coarse.vertices,
-            coarse.samples,
-            coarse.solves,
-            coarse.mended_faces,
-            fit.rms_after,
-            rms_after
-        );
-        Some(CoarseReport {
-            vertices: coarse.vertices,
-            samples: coarse.samples,
-            solves: coarse.solves,
-            stages: coarse.stages,
-            mended_faces: coarse.mended_faces,
-            rms_after,
-        })
+        match match_coarsely(mesh, uv, &goals) {
+            Ok(coarse) => {
+                uv.copy_from_slice(&coarse.uv);
+                let rms_after = rms_between(&points_of(curves, uv), &targets);
+                tracing::info!(
+                    "coarse matching of the whole disk ({} vertices, {} curve samples): {} solves, {} faces mended; the curves' rms distance {:.4} -> {:.4}",
+                    coarse.vertices,
+                    coarse.samples,
+                    coarse.solves,
+                    coarse.mended_faces,
+                    fit.rms_after,
+                    rms_after
+                );
+                Some(CoarseReport {
+                    vertices: coarse.vertices,
+                    samples: coarse.samples,
+                    solves: coarse.solves,
+                    stages: coarse.stages,
+                    mended_faces: coarse.mended_faces,
+                    rms_after,
+                    unreachable: None,
+                })
+            }
+            // A helper, not a gate: the local matchings, in their larger regions, may still
+            // close what the coarse one could not (a strongly bent curve sent to its chord).
+            Err(err) => {
+                tracing::warn!(
+                    "the coarse matching of the whole disk cannot bring the curves to the shared targets ({err}; farthest after the alignment: {}): the local matchings start from the alignment. If they fail too: a wrong curve file, curves in another order than their targets', or a sphere not registered to the targets' template?",
+                    named.join(", ")
+                );
+                Some(CoarseReport {
+                    vertices: 0,
+                    samples: 0,
+                    solves: 0,
+                    stages: 0,
+                    mended_faces: 0,
+                    rms_after: fit.rms_after,
+                    unreachable: Some(err.to_string()),
+                })
+            }
+        }
     } else {
         None
     };

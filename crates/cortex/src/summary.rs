@@ -238,7 +238,7 @@ impl Summary {
                 repair: prepared.flattening,
                 distortion: by_surface(&distortion.flattening),
             },
-            alignment: prepared.alignment,
+            alignment: prepared.alignment.clone(),
             curves: prepared
                 .curves
                 .iter()
