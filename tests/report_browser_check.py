@@ -3,8 +3,8 @@
     python3 tests/report_browser_check.py OUTPUT_DIR SCREENSHOT.png NAME [NAME ...]
 
 loads OUTPUT_DIR/report.html from disk, lets its scripts run, and checks that every
-subject-hemisphere NAME has its row, that every image loaded (none broken), and how long the
-page took to load (the page's own performance clock, at its load event); then takes a
+subject-hemisphere NAME has its row, that every image loaded (none broken: the thumbnails, and
+the group maps' figure when the group level wrote one), and how long the page took to load (the page's own performance clock, at its load event); then takes a
 screenshot. Exits non-zero, saying why, on any failure.
 """
 
@@ -45,9 +45,14 @@ def main():
         if "images-loaded" not in attributes:
             sys.exit("report check: the page's load event did not run")
         loaded, broken = int(attributes["images-loaded"]), int(attributes["images-broken"])
+        images = dom.stdout.count("<img")
+        if broken or loaded != images:
+            sys.exit(f"report check: {loaded} images loaded, {broken} broken, of {images}")
         thumbnails = dom.stdout.count('class="thumb"')
-        if broken or loaded != thumbnails:
-            sys.exit(f"report check: {loaded} images loaded, {broken} broken, {thumbnails} thumbnails")
+        if thumbnails == 0:
+            sys.exit("report check: no thumbnail")
+        if (out / "group").is_dir() and 'alt="group maps"' not in dom.stdout:
+            sys.exit("report check: the group maps were written but the page does not show them")
         load_ms = int(attributes["load-ms"])
         if load_ms > MAX_LOAD_MS:
             sys.exit(f"report check: the page took {load_ms} ms to load (more than {MAX_LOAD_MS})")
