@@ -636,6 +636,57 @@ fn another_subjects_own_curves_reach_the_templates_shared_targets() {
     assert!(s["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
 }
 
+/// `flatmap = "balanced"` on fsaverage5: the conformal disk's areas (mean |ln area ratio|
+/// 1.65 against white) evened out to at most 0.28, at mean |μ| at most 0.30, as even as
+/// FreeSurfer's `mris_flatten` map of pycortex's S1 (0.277 and 0.229, with folds); no fold,
+/// every landmark on its target. Targets made on it record the balanced disk, and a conformal
+/// job refuses them by name.
+#[test]
+fn a_balanced_disk_evens_out_the_areas_and_keeps_its_own_targets() {
+    let dir = tempfile::tempdir().unwrap();
+    let balanced = [(
+        "mode = \"stitched\"",
+        "mode = \"stitched\"\nflatmap = \"balanced\"",
+    )];
+    let config = cortex_config(dir.path(), &balanced);
+    let s = bhf_ok(&["run", path_str(&config)]);
+    let repair = &s["flattening"]["repair"];
+    assert_eq!(repair["flatmap"], "balanced", "{repair}");
+    assert!(
+        repair["balance"]["rounds"].as_u64().unwrap() >= 5,
+        "{repair}"
+    );
+    let flat = &s["flattening"]["distortion"]["white"];
+    assert!(
+        flat["mean_abs_log_area_ratio"].as_f64().unwrap() <= 0.28,
+        "{flat}"
+    );
+    assert!(flat["mean_abs_mu"].as_f64().unwrap() <= 0.30, "{flat}");
+    let q = &s["map"]["distortion"]["white"];
+    assert_eq!(q["flipped_faces"], 0, "{q}");
+    assert!(q["max_abs_mu"].as_f64().unwrap() <= 0.95, "{q}");
+    assert!(q["min_jacobian_ratio"].as_f64().unwrap() >= 1e-6, "{q}");
+    assert!(
+        q["mean_abs_log_area_ratio"].as_f64().unwrap() <= 0.28,
+        "{q}"
+    );
+    assert!(q["mean_abs_mu"].as_f64().unwrap() <= 0.30, "{q}");
+    assert!(s["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
+
+    let targets = dir.path().join("targets.json");
+    bhf_ok(&["targets", path_str(&config), "--output", path_str(&targets)]);
+    assert_eq!(
+        json(&std::fs::read(&targets).unwrap())["flatmap"],
+        "balanced"
+    );
+    let target_line = format!("mode = \"stitched\"\ntargets = \"{}\"", path_str(&targets));
+    let on_targets = cortex_config(dir.path(), &[("mode = \"stitched\"", &target_line)]);
+    assert_fails_with(
+        &["run", path_str(&on_targets)],
+        &["targets.json", "balanced disk", "flatmap = \"balanced\""],
+    );
+}
+
 #[test]
 fn the_main_job_matches_every_landmark_without_folding_in_both_modes() {
     let mut mean_abs_mu = Vec::new();

@@ -5,8 +5,8 @@ use bhf_cli::config::{
     InpaintExperimentJob, InpaintJob, RefineCase, RefineExperimentJob, RefineJob,
 };
 use bhf_cortex::{
-    BandOptions, CortexJob, CurveSource, CurveSpec, CurveTarget, GiftiSubject, Hemi, MedialWall,
-    Mode, RegistrationJob, Subject, SurfaceKind,
+    BandOptions, CortexJob, CurveSource, CurveSpec, CurveTarget, Flatmap, GiftiSubject, Hemi,
+    MedialWall, Mode, RegistrationJob, Subject, SurfaceKind,
 };
 use bhf_flow::FixedPoints;
 use bhf_inpaint::InpaintOptions;
@@ -96,6 +96,7 @@ fn cortex_samples() -> Vec<CortexJob> {
         flatten: Some(SurfaceKind::White),
         display: Some(SurfaceKind::Pial),
         mode: Mode::Stitched,
+        flatmap: Flatmap::Balanced,
         region_radius: 0.1,
         groups: Some(vec![vec![0]]),
         landmarks: p("l"),

@@ -379,6 +379,15 @@ fn curves(
                 );
             }
         }
+        if shared.flatmap != job.flatmap {
+            bail!(
+                "{}: these targets are in a {} disk and this job's is {}: set `flatmap = \"{}\"` (targets made from a template job with it)",
+                shown(path),
+                shared.flatmap.name(),
+                job.flatmap.name(),
+                shared.flatmap.name()
+            );
+        }
         for curve in &mut curves {
             let Some(polyline) = shared.curves.get(&curve.name) else {
                 bail!("{}: no target for the curve {}", shown(path), curve.name);

@@ -46,6 +46,9 @@ pub struct CortexJob {
     pub display: Option<SurfaceKind>,
     #[serde(default)]
     pub mode: Mode,
+    /// The disk map every subproblem starts from: conformal, or area-balanced.
+    #[serde(default)]
+    pub flatmap: Flatmap,
     /// Faces within this disk distance of a subproblem's curves form its region.
     #[serde(default = "default_region_radius")]
     pub region_radius: f64,
@@ -219,6 +222,30 @@ pub enum Mode {
     #[default]
     Stitched,
     Single,
+}
+
+/// The flattening's kind: conformal (angles kept, areas crushed toward the disk's centre), or
+/// balanced (areas evened out at some cost in angle).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Flatmap {
+    #[default]
+    Conformal,
+    Balanced,
+}
+
+impl Flatmap {
+    /// The config's word for it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Conformal => "conformal",
+            Self::Balanced => "balanced",
+        }
+    }
+
+    pub fn is_conformal(&self) -> bool {
+        *self == Self::Conformal
+    }
 }
 
 /// A landmark curve: surface vertex ids and a target in the disk.

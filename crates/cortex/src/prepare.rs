@@ -3,7 +3,7 @@
 //! subproblems; the result is plain data (what assembly needs) and one unit per subproblem.
 
 use crate::inputs::{shown, CurveInput, InputCurve, Inputs};
-use crate::job::{CortexJob, CurveTarget, Hemi, Mode, SurfaceKind};
+use crate::job::{CortexJob, CurveTarget, Flatmap, Hemi, Mode, SurfaceKind};
 use crate::orient::{anterior_left, orientation_turn};
 use crate::subdivision::Subdivision;
 use crate::summary::{peak_resident_mb, Provenance, Stage, StageClock};
@@ -11,9 +11,9 @@ use crate::targets::TemplateDisk;
 use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{
-    align_to_targets, check_curves, check_targets, disk_faces, flatten_to_disk, match_coarsely,
-    patch_of_faces, straightened, target_positions, target_positions_at, target_positions_in_disk,
-    Curve, FundusTracer, LandmarkError, Patch,
+    align_to_targets, balance_areas, check_curves, check_targets, disk_faces, flatten_to_disk,
+    match_coarsely, patch_of_faces, straightened, target_positions, target_positions_at,
+    target_positions_in_disk, BalanceReport, Curve, FundusTracer, LandmarkError, Patch,
 };
 use bhf_mesh::{reindexed, TriMesh, C64};
 use bhf_stitch::{plan, Plan, Subproblem, Unit};
@@ -106,8 +106,12 @@ pub struct TrimmedFaces {
 
 /// What the flattening did beyond the harmonic-measure map with cotangent weights (see
 /// `bhf_landmarks::FlatteningRepair`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FlatteningReport {
+    /// The kind of disk map asked for (`flatmap` in the config).
+    pub flatmap: Flatmap,
+    /// With `flatmap = "balanced"`: what the area balancing did after the conformal map.
+    pub balance: Option<BalanceFigures>,
     /// The cotangent map folded beyond local repair and the convex-combination map replaced it.
     pub convex_fallback: bool,
     pub mean_value_vertices: usize,
@@ -116,6 +120,26 @@ pub struct FlatteningReport {
     pub bad_faces: usize,
     pub rebuilds: usize,
     pub respaced_boundary_vertices: usize,
+}
+
+/// What the area balancing did (see `bhf_landmarks::BalanceReport`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BalanceFigures {
+    pub rounds: usize,
+    pub folded_after_rounds: usize,
+    pub rebuild_abs_mu: Option<f64>,
+    pub mended_faces: usize,
+}
+
+impl From<BalanceReport> for BalanceFigures {
+    fn from(r: BalanceReport) -> Self {
+        Self {
+            rounds: r.rounds,
+            folded_after_rounds: r.folded_after_rounds,
+            rebuild_abs_mu: r.rebuild_abs_mu,
+            mended_faces: r.mended_faces,
+        }
+    }
 }
 
 /// The file (or files) of the surface `kind`, as messages show it.
@@ -225,6 +249,22 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
     let turn = orientation_turn(&flat.uv, &points, anterior_left(inputs.hemi, job.mirror));
     flat.uv.iter_mut().for_each(|w| *w *= turn);
     clock.lap("flatten");
+    let balance = match job.flatmap {
+        Flatmap::Conformal => None,
+        Flatmap::Balanced => {
+            let balanced = balance_areas(&patch.mesh, &flat.uv).with_context(|| {
+                format!("{named}: cannot balance the flattening's areas (`flatmap = \"conformal\"` does without)")
+            })?;
+            flat.uv = balanced.uv;
+            tracing::info!(
+                "balanced the areas in {} rounds ({} faces mended)",
+                balanced.report.rounds,
+                balanced.report.mended_faces
+            );
+            clock.lap("balance");
+            Some(balanced.report.into())
+        }
+    };
     let (sulc, curves, trace_seconds) = beside;
     let curves = curves?;
     clock.stages.push(Stage {
@@ -348,6 +388,8 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         template: inputs.template.clone(),
         uv: flat.uv.iter().map(|z| [z.re, z.im]).collect(),
         flattening: FlatteningReport {
+            flatmap: job.flatmap,
+            balance,
             convex_fallback: flat.repair.convex_fallback,
             mean_value_vertices: flat.repair.mean_value_vertices,
             spread_vertices: flat.repair.spread_vertices,

@@ -3,7 +3,7 @@
 
 use crate::assemble::{assemble_map, groundwork_on, Groundwork};
 use crate::inputs::read_inputs;
-use crate::job::{CortexJob, CurveTarget, Hemi};
+use crate::job::{CortexJob, CurveTarget, Flatmap, Hemi};
 use crate::prepare::{prepare, PlannedCurve, Prepared};
 use crate::summary::hex;
 use anyhow::Result;
@@ -32,6 +32,10 @@ pub struct Targets {
     /// writes its data at the template's vertices (`space-NAME_…` outputs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub disk: Option<TemplateDisk>,
+    /// The kind of disk the targets are in (conformal when absent): a job on another kind
+    /// refuses them.
+    #[serde(default, skip_serializing_if = "Flatmap::is_conformal")]
+    pub flatmap: Flatmap,
 }
 
 /// Where the template's vertices are in the disk its curves' targets are in (its
@@ -179,6 +183,7 @@ pub fn targets_of(prepared: &Prepared) -> Result<Targets> {
             .collect(),
         seen_as: seen_as(prepared.hemi, prepared.mirror),
         disk: None,
+        flatmap: prepared.flattening.flatmap,
     })
 }
 

@@ -375,7 +375,7 @@ pub(crate) fn around_faces(
 }
 
 /// Each vertex's neighbours along the edges.
-fn vertex_neighbours(mesh: &TriMesh) -> Vec<Vec<usize>> {
+pub(crate) fn vertex_neighbours(mesh: &TriMesh) -> Vec<Vec<usize>> {
     let mut neighbours = vec![Vec::new(); mesh.num_vertices()];
     for &[a, b] in mesh.topology().edges() {
         neighbours[a].push(b);

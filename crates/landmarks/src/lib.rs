@@ -13,6 +13,7 @@
 //! Depends on `bhf-mesh` (and `spade` for the coarse Delaunay triangulation); the stitching stage calls it once per subproblem.
 
 mod align;
+mod balance;
 mod coarse;
 mod convex_flatten;
 mod curves;
@@ -24,6 +25,7 @@ mod straighten;
 mod targets;
 
 pub use align::{align_to_targets, Alignment, Mobius};
+pub use balance::{balance_areas, BalanceReport, Balanced, BALANCE_ROUNDS, REBUILD_ABS_MU};
 pub use coarse::{match_coarsely, CoarseMatching, COARSE_SPACING};
 pub use curves::{
     check_curves, surface_fractions, target_positions, target_positions_at,

@@ -1,0 +1,254 @@
+//! An area-balanced map of the unit disk: the conformal flattening moved toward equal areas by
+//! minimizing a mix of the Dirichlet energy (least for a conformal map) and the stretch energy
+//! (least for an equal-area one), then rebuilt from its Beltrami coefficient with `|μ|` capped.
+//!
+//! With the surface scaled to the disk's area π, a face τ mapped to `f(τ)` has Dirichlet
+//! energy `E_D(τ) ≥ |f(τ)|` (equality iff τ is mapped conformally) and stretch energy
+//! `E_S(τ) = |f(τ)|² / |τ|`, whose sum over the faces is at least π, with equality iff every
+//! face keeps its share of the area (Cauchy–Schwarz). Both are quadratic forms in the vertex
+//! positions with cotangent weights: the surface's for `E_D`, the image's times `|f(τ)|/|τ|`
+//! for `E_S`, whose gradient at `f` is the frozen form's (the cotangent formula is the gradient
+//! of a triangle's area). Yueh, Lin, Wu and Yau minimize `E_S` alone by solving the frozen form
+//! again and again; here each round solves `(1 − λ) E_D + λ E_S`, with λ rising toward the
+//! rim, where the circle forces a tangential stretch that only anisotropy can pay for without
+//! area, and lower inside, where angles are cheap to keep.
+//!
+//! - The surface's cotangent weights enter clamped at 0: a real subject's slivers have weights
+//!   of ±10⁴ that fold their neighbours, and the clamped form is still a Dirichlet energy.
+//! - The boundary slides along the circle each round: each vertex's arc scaled by the square
+//!   root of the area its faces should have over the area they have.
+//! - A round that would fold more than [`FLIP_LIMIT`] of the faces, or lose ground on the area,
+//!   is not taken, and the rounds stop there.
+//! - The faces the rounds leave folded or too anisotropic are dealt with the project's way:
+//!   the map's Beltrami coefficient capped at [`REBUILD_ABS_MU`] and the map rebuilt from it by
+//!   the linear Beltrami solver with the boundary held (Lui et al.), then the few faces the
+//!   discretization leaves bad mended locally.
+
+use crate::{mend_bad_faces, LandmarkError};
+use bhf_mesh::{
+    beltrami_coefficients, map_quality, DirichletSolver, LinearBeltramiSolver, TriMesh, C64,
+};
+use std::f64::consts::{PI, TAU};
+
+/// Rounds of reweighting at most (each one sparse Cholesky on the same pattern).
+pub const BALANCE_ROUNDS: usize = 20;
+/// The weight λ of the stretch energy inside the disk…
+const INNER_LAMBDA: f64 = 0.5;
+/// … and at the circle, reached by a linear ramp from [`RIM_FROM`] (the disk's radius is 1).
+const RIM_LAMBDA: f64 = 0.95;
+const RIM_FROM: f64 = 0.7;
+/// The power of the area ratio a boundary arc is scaled by each round.
+const BOUNDARY_RATE: f64 = 0.5;
+/// A round that folds more than this fraction of the faces (and more than
+/// [`MIN_FLIP_LIMIT`] faces) is not taken, nor one that raises the mean `|ln area ratio|`
+/// above [`DIVERGENCE`] times the last: the rounds have stopped converging.
+const FLIP_LIMIT: f64 = 1e-4;
+const MIN_FLIP_LIMIT: usize = 10;
+const DIVERGENCE: f64 = 1.1;
+/// Faces below this fraction of their share of the disk take the surface's cotangents in
+/// their stretch term (their own would be those of a nearly flat triangle).
+const MIN_AREA_FRACTION: f64 = 1e-3;
+/// The caps tried in turn on the rebuilt map's `|μ|`.
+pub const REBUILD_ABS_MU: [f64; 3] = [0.9, 0.8, 0.6];
+
+/// An area-balanced map and what the balancing did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Balanced {
+    /// Disk position of every vertex, `V`.
+    pub uv: Vec<C64>,
+    pub report: BalanceReport,
+}
+
+/// What [`balance_areas`] did, for the summary.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BalanceReport {
+    /// Rounds taken (each one sparse solve).
+    pub rounds: usize,
+    /// Faces folded after the rounds.
+    pub folded_after_rounds: usize,
+    /// The `|μ|` cap of the rebuild that was kept, if the rounds left a bad face.
+    pub rebuild_abs_mu: Option<f64>,
+    /// Faces the rebuild left bad, then mended.
+    pub mended_faces: usize,
+}
+
+/// Balances `uv` (`V`, a one-to-one map of `mesh` onto the unit disk with its one boundary
+/// loop on the circle) as the module doc says. The result is one-to-one, on the disk, no face
+/// above the flattening's `|μ|` cap or nearly degenerate.
+/// Errors: a singular system, faces that no rebuild and mend can repair.
+pub fn balance_areas(mesh: &TriMesh, uv: &[C64]) -> Result<Balanced, LandmarkError> {
+    let topology = mesh.topology();
+    let on_boundary = topology.boundary_vertex_mask();
+    let boundary = &topology.boundary_loops()[0];
+    let total: f64 = mesh.face_areas().iter().sum();
+    let shares: Vec<f64> = mesh.face_areas().iter().map(|a| PI * a / total).collect();
+    let surface = half_edge_cotangents(mesh);
+    let flip_limit = ((FLIP_LIMIT * mesh.num_faces() as f64) as usize).max(MIN_FLIP_LIMIT);
+    let mut f = uv.to_vec();
+    let mut last = map_quality(mesh, &f).mean_abs_log_area_ratio;
+    let mut factored: Option<DirichletSolver> = None;
+    let mut rounds = 0;
+    while rounds < BALANCE_ROUNDS {
+        let weighted = round_weights(mesh, &f, &surface, &shares);
+        let mut next = f.clone();
+        respace_boundary(mesh, &mut next, boundary, &shares);
+        let step = match factored.take() {
+            None => DirichletSolver::new(&weighted, &on_boundary)?,
+            Some(s) => s.into_reweighted(&weighted)?,
+        };
+        let next = step.solve(&next);
+        factored = Some(step);
+        let q = map_quality(mesh, &next);
+        if q.flipped_faces > flip_limit || q.mean_abs_log_area_ratio > DIVERGENCE * last {
+            break;
+        }
+        last = q.mean_abs_log_area_ratio;
+        f = next;
+        rounds += 1;
+    }
+    drop(factored);
+    let folded_after_rounds = map_quality(mesh, &f).flipped_faces;
+    let mut report = BalanceReport {
+        rounds,
+        folded_after_rounds,
+        rebuild_abs_mu: None,
+        mended_faces: 0,
+    };
+    if crate::flatten::bad_faces(mesh, &f).is_empty() {
+        return Ok(Balanced { uv: f, report });
+    }
+    let mut failure = None;
+    for cap in REBUILD_ABS_MU {
+        let mut rebuilt = rebuilt_with_capped_mu(mesh, &f, &on_boundary, cap)?;
+        match mend_bad_faces(mesh, &mut rebuilt, &on_boundary) {
+            Ok(mended) => {
+                report.rebuild_abs_mu = Some(cap);
+                report.mended_faces = mended;
+                return Ok(Balanced {
+                    uv: rebuilt,
+                    report,
+                });
+            }
+            Err(e) => failure = Some(e),
+        }
+    }
+    Err(failure.expect("at least one cap is tried"))
+}
+
+/// The edge weights `(a, b, w)` of one round: per face, `(1 − λ)` times the surface's
+/// cotangents (clamped at 0) plus `λ` times the image's times `|f(τ)| / |τ|`.
+fn round_weights(
+    mesh: &TriMesh,
+    f: &[C64],
+    surface: &[[f64; 3]],
+    shares: &[f64],
+) -> Vec<(usize, usize, f64)> {
+    let topology = mesh.topology();
+    let mut weights = vec![0.0; topology.edges().len()];
+    for (t, sides) in topology.face_edges().iter().enumerate() {
+        let corners = mesh.faces()[t].map(|v| f[v]);
+        let area = signed_area(&corners);
+        let lambda = stretch_weight(((corners[0] + corners[1] + corners[2]) / 3.0).norm());
+        let stretch = area.max(0.0) / shares[t];
+        // A crushed or folded face's own cotangents are those of a nearly flat triangle: its
+        // stretch term takes the surface's instead, which lets it open up all the same (the
+        // term's weight is its area ratio, nearly 0).
+        let image = if area > MIN_AREA_FRACTION * shares[t] {
+            triangle_cotangents(&corners)
+        } else {
+            surface[t].map(|w| w.max(0.0))
+        };
+        for k in 0..3 {
+            weights[sides[k]] +=
+                (1.0 - lambda) * surface[t][k].max(0.0) + lambda * stretch * image[k];
+        }
+    }
+    topology
+        .edges()
+        .iter()
+        .zip(weights)
+        .map(|(&[a, b], w)| (a, b, w))
+        .collect()
+}
+
+/// λ at disk radius `r`: [`INNER_LAMBDA`] up to [`RIM_FROM`], then linearly up to
+/// [`RIM_LAMBDA`] at the circle.
+fn stretch_weight(r: f64) -> f64 {
+    let ramp = ((r - RIM_FROM) / (1.0 - RIM_FROM)).clamp(0.0, 1.0);
+    INNER_LAMBDA + (RIM_LAMBDA - INNER_LAMBDA) * ramp
+}
+
+/// The map of `mesh` with `f`'s Beltrami coefficient, `|μ|` capped at `cap` (folded faces
+/// included), and `f`'s values on the vertices flagged `held`.
+fn rebuilt_with_capped_mu(
+    mesh: &TriMesh,
+    f: &[C64],
+    held: &[bool],
+    cap: f64,
+) -> Result<Vec<C64>, LandmarkError> {
+    let mu: Vec<C64> = beltrami_coefficients(mesh, f)
+        .into_iter()
+        .map(|m| {
+            if m.norm() > cap {
+                m * (cap / m.norm())
+            } else {
+                m
+            }
+        })
+        .collect();
+    Ok(LinearBeltramiSolver::new(mesh, &mu, held)?.solve(f))
+}
+
+/// `½ cot` of the angle opposite each side `k` (corners `k`, `k+1`) of every source triangle.
+fn half_edge_cotangents(mesh: &TriMesh) -> Vec<[f64; 3]> {
+    (0..mesh.num_faces())
+        .map(|t| triangle_cotangents(mesh.source_triangle(t)))
+        .collect()
+}
+
+/// `½ cot` of the angle opposite each side `k` (corners `k`, `k+1`) of a planar triangle.
+fn triangle_cotangents(z: &[C64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|k| {
+        let apex = z[(k + 2) % 3];
+        let (a, b) = (z[k] - apex, z[(k + 1) % 3] - apex);
+        0.5 * (a.re * b.re + a.im * b.im) / (a.re * b.im - a.im * b.re)
+    })
+}
+
+fn signed_area(z: &[C64; 3]) -> f64 {
+    let (u, v) = (z[1] - z[0], z[2] - z[0]);
+    0.5 * (u.re * v.im - u.im * v.re)
+}
+
+/// Spaces the boundary vertices of `f` anew along the circle: the arc between two neighbours
+/// on the loop scaled by the [`BOUNDARY_RATE`] power of the area their faces should have
+/// (`shares`) over the area they have; the loop's first vertex kept.
+fn respace_boundary(mesh: &TriMesh, f: &mut [C64], boundary: &[usize], shares: &[f64]) {
+    let n = f.len();
+    let (mut wanted, mut has) = (vec![0.0; n], vec![0.0; n]);
+    for (t, face) in mesh.faces().iter().enumerate() {
+        let area = signed_area(&face.map(|v| f[v]));
+        for &v in face {
+            wanted[v] += shares[t];
+            has[v] += area;
+        }
+    }
+    let m = boundary.len();
+    let turn = |k: usize| (f[boundary[(k + 1) % m]] / f[boundary[k]]).arg();
+    // The loop may run either way round the circle.
+    let sense = (0..m).map(turn).sum::<f64>().signum();
+    let arcs: Vec<f64> = (0..m)
+        .map(|k| {
+            let (a, b) = (boundary[k], boundary[(k + 1) % m]);
+            let wanted = wanted[a] + wanted[b];
+            let density = wanted / (has[a] + has[b]).max(MIN_AREA_FRACTION * wanted);
+            sense * turn(k) * density.powf(BOUNDARY_RATE)
+        })
+        .collect();
+    let sum: f64 = arcs.iter().sum();
+    let mut at = f[boundary[0]].arg();
+    for (k, arc) in arcs.iter().enumerate() {
+        f[boundary[k]] = C64::from_polar(1.0, at);
+        at += sense * TAU * arc / sum;
+    }
+}
