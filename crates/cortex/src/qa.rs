@@ -4,7 +4,7 @@
 //! in lateral and medial views; the summary's key figures.
 
 use crate::assemble::{Distortion, Outcome};
-use crate::job::{Hemi, SurfaceKind};
+use crate::job::{Flatmap, Hemi, SurfaceKind};
 use crate::orient::anterior_left;
 use crate::prepare::Prepared;
 use bhf_mesh::{TriMesh, C64};
@@ -344,8 +344,8 @@ impl<'a> Page<'a> {
         )
     }
 
-    /// Each curve after the conformal flattening (before matching), its target, and where
-    /// the map puts it.
+    /// Each curve after the flattening (before matching), its target, and where the map puts
+    /// it.
     fn before_after_panel(&self) -> Image {
         let mut labels = Labels::default();
         let p = self.prepared;
@@ -382,8 +382,11 @@ impl<'a> Page<'a> {
         captioned(
             &img,
             "each curve before and after matching",
-            "coloured: after the conformal flattening; pale band: its target;\n\
-             black: after landmark matching (on the target); grey: the cut",
+            &format!(
+                "coloured: after the {} flattening; pale band: its target;\n\
+                 black: after landmark matching (on the target); grey: the cut",
+                flattening_word(self.prepared)
+            ),
         )
     }
 
@@ -515,8 +518,11 @@ fn key_figures(prepared: &Prepared, outcome: &Outcome, distortion: &Distortion) 
             map.flipped_faces
         ));
         lines.push(format!(
-            "conformal flattening alone: mean |μ| {:.4}, max {:.3}; mean |ln area ratio| {:.3}",
-            flat.mean_abs_mu, flat.max_abs_mu, flat.mean_abs_log_area_ratio
+            "{} flattening alone: mean |μ| {:.4}, max {:.3}; mean |ln area ratio| {:.3}",
+            flattening_word(prepared),
+            flat.mean_abs_mu,
+            flat.max_abs_mu,
+            flat.mean_abs_log_area_ratio
         ));
     }
     lines.push(format!(
@@ -705,4 +711,12 @@ fn pad(img: &Image, margin: usize) -> Image {
     let mut out = Image::new(img.width + 2 * margin, img.height + 2 * margin, WHITE);
     out.blit(img, margin, margin);
     out
+}
+
+/// The flattening's kind as the page names it.
+fn flattening_word(prepared: &Prepared) -> &'static str {
+    match prepared.flattening.flatmap {
+        Flatmap::Conformal => "conformal",
+        Flatmap::Balanced => "area-balanced",
+    }
 }

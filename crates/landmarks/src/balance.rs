@@ -13,8 +13,9 @@
 //! rim, where the circle forces a tangential stretch that only anisotropy can pay for without
 //! area, and lower inside, where angles are cheap to keep.
 //!
-//! - The surface's cotangent weights enter clamped at 0: a real subject's slivers have weights
-//!   of ±10⁴ that fold their neighbours, and the clamped form is still a Dirichlet energy.
+//! - The surface's cotangent weight of an edge enters clamped at 0: a real subject's slivers
+//!   have weights of ±10⁴ that fold their neighbours, and the clamped form is still a
+//!   Dirichlet energy (Delaunay edges keep theirs, so a flat disk stays the identity).
 //! - The boundary slides along the circle each round: each vertex's arc scaled by the square
 //!   root of the area its faces should have over the area they have.
 //! - A round that would fold more than [`FLIP_LIMIT`] of the faces, or lose ground on the area,
@@ -28,7 +29,7 @@ use crate::{mend_bad_faces, LandmarkError};
 use bhf_mesh::{
     beltrami_coefficients, map_quality, DirichletSolver, LinearBeltramiSolver, TriMesh, C64,
 };
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
 /// Rounds of reweighting at most (each one sparse Cholesky on the same pattern).
 pub const BALANCE_ROUNDS: usize = 20;
@@ -45,6 +46,8 @@ const BOUNDARY_RATE: f64 = 0.5;
 const FLIP_LIMIT: f64 = 1e-4;
 const MIN_FLIP_LIMIT: usize = 10;
 const DIVERGENCE: f64 = 1.1;
+/// Below this mean `|ln area ratio|` the areas are even, and a round's rise is round-off.
+const SETTLED: f64 = 1e-2;
 /// Faces below this fraction of their share of the disk take the surface's cotangents in
 /// their stretch term (their own would be those of a nearly flat triangle).
 const MIN_AREA_FRACTION: f64 = 1e-3;
@@ -81,7 +84,6 @@ pub fn balance_areas(mesh: &TriMesh, uv: &[C64]) -> Result<Balanced, LandmarkErr
     let on_boundary = topology.boundary_vertex_mask();
     let boundary = &topology.boundary_loops()[0];
     let total: f64 = mesh.face_areas().iter().sum();
-    let shares: Vec<f64> = mesh.face_areas().iter().map(|a| PI * a / total).collect();
     let surface = half_edge_cotangents(mesh);
     let flip_limit = ((FLIP_LIMIT * mesh.num_faces() as f64) as usize).max(MIN_FLIP_LIMIT);
     let mut f = uv.to_vec();
@@ -89,6 +91,17 @@ pub fn balance_areas(mesh: &TriMesh, uv: &[C64]) -> Result<Balanced, LandmarkErr
     let mut factored: Option<DirichletSolver> = None;
     let mut rounds = 0;
     while rounds < BALANCE_ROUNDS {
+        // Each face's share of the map's area (the inscribed polygon's, a little under π).
+        let image: f64 = mesh
+            .faces()
+            .iter()
+            .map(|t| signed_area(&t.map(|v| f[v])))
+            .sum();
+        let shares: Vec<f64> = mesh
+            .face_areas()
+            .iter()
+            .map(|a| image * a / total)
+            .collect();
         let weighted = round_weights(mesh, &f, &surface, &shares);
         let mut next = f.clone();
         respace_boundary(mesh, &mut next, boundary, &shares);
@@ -99,7 +112,9 @@ pub fn balance_areas(mesh: &TriMesh, uv: &[C64]) -> Result<Balanced, LandmarkErr
         let next = step.solve(&next);
         factored = Some(step);
         let q = map_quality(mesh, &next);
-        if q.flipped_faces > flip_limit || q.mean_abs_log_area_ratio > DIVERGENCE * last {
+        if q.flipped_faces > flip_limit
+            || q.mean_abs_log_area_ratio > (DIVERGENCE * last).max(SETTLED)
+        {
             break;
         }
         last = q.mean_abs_log_area_ratio;
@@ -136,7 +151,8 @@ pub fn balance_areas(mesh: &TriMesh, uv: &[C64]) -> Result<Balanced, LandmarkErr
 }
 
 /// The edge weights `(a, b, w)` of one round: per face, `(1 − λ)` times the surface's
-/// cotangents (clamped at 0) plus `λ` times the image's times `|f(τ)| / |τ|`.
+/// cotangents (their sum on an edge clamped at 0: only non-Delaunay edges, slivers' above
+/// all, lose weight) plus `λ` times the image's times `|f(τ)| / |τ|`.
 fn round_weights(
     mesh: &TriMesh,
     f: &[C64],
@@ -144,11 +160,11 @@ fn round_weights(
     shares: &[f64],
 ) -> Vec<(usize, usize, f64)> {
     let topology = mesh.topology();
-    let mut weights = vec![0.0; topology.edges().len()];
+    let mut dirichlet = vec![0.0; topology.edges().len()];
+    let mut stretched = vec![0.0; topology.edges().len()];
     for (t, sides) in topology.face_edges().iter().enumerate() {
         let corners = mesh.faces()[t].map(|v| f[v]);
         let area = signed_area(&corners);
-        let lambda = stretch_weight(((corners[0] + corners[1] + corners[2]) / 3.0).norm());
         let stretch = area.max(0.0) / shares[t];
         // A crushed or folded face's own cotangents are those of a nearly flat triangle: its
         // stretch term takes the surface's instead, which lets it open up all the same (the
@@ -159,15 +175,20 @@ fn round_weights(
             surface[t].map(|w| w.max(0.0))
         };
         for k in 0..3 {
-            weights[sides[k]] +=
-                (1.0 - lambda) * surface[t][k].max(0.0) + lambda * stretch * image[k];
+            dirichlet[sides[k]] += surface[t][k];
+            stretched[sides[k]] += stretch * image[k];
         }
     }
+    // λ by edge, not by face: where both energies weigh an edge alike (a flat disk's
+    // identity), their mix does too, whatever λ.
     topology
         .edges()
         .iter()
-        .zip(weights)
-        .map(|(&[a, b], w)| (a, b, w))
+        .zip(dirichlet.iter().zip(&stretched))
+        .map(|(&[a, b], (d, s))| {
+            let lambda = stretch_weight((0.5 * (f[a] + f[b])).norm());
+            (a, b, (1.0 - lambda) * d.max(0.0) + lambda * s)
+        })
         .collect()
 }
 
@@ -250,5 +271,111 @@ fn respace_boundary(mesh: &TriMesh, f: &mut [C64], boundary: &[usize], shares: &
     for (k, arc) in arcs.iter().enumerate() {
         f[boundary[k]] = C64::from_polar(1.0, at);
         at += sense * TAU * arc / sum;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flatten_to_disk;
+
+    /// A polar mesh of `rings` × `sectors` around a centre vertex, each point given by its
+    /// ring fraction `ρ ∈ [0, 1]` and angle φ.
+    fn polar_mesh(rings: usize, sectors: usize, place: impl Fn(f64, f64) -> [f64; 3]) -> TriMesh {
+        let mut points = vec![place(0.0, 0.0)];
+        for r in 1..=rings {
+            for s in 0..sectors {
+                points.push(place(
+                    r as f64 / rings as f64,
+                    TAU * s as f64 / sectors as f64,
+                ));
+            }
+        }
+        let at = |r: usize, s: usize| {
+            if r == 0 {
+                0
+            } else {
+                1 + (r - 1) * sectors + s % sectors
+            }
+        };
+        let mut faces: Vec<[usize; 3]> =
+            (0..sectors).map(|s| [0, at(1, s), at(1, s + 1)]).collect();
+        for r in 1..rings {
+            for s in 0..sectors {
+                faces.push([at(r, s), at(r + 1, s), at(r + 1, s + 1)]);
+                faces.push([at(r, s), at(r + 1, s + 1), at(r, s + 1)]);
+            }
+        }
+        TriMesh::new(points, faces).unwrap()
+    }
+
+    /// The identity of a flat disk is conformal and keeps every face's share of the area: the
+    /// minimizer of both energies, so every round gives it back.
+    #[test]
+    fn a_flat_disk_is_left_as_it_is() {
+        let mesh = polar_mesh(12, 48, |r, phi| [r * phi.cos(), r * phi.sin(), 0.0]);
+        let identity = mesh.source_points();
+        let balanced = balance_areas(&mesh, &identity).unwrap();
+        assert_eq!(balanced.report.rounds, BALANCE_ROUNDS);
+        assert_eq!(balanced.report.rebuild_abs_mu, None);
+        let moved = balanced
+            .uv
+            .iter()
+            .zip(&identity)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        assert!(moved < 1e-9, "moved {moved}");
+    }
+
+    /// A spherical cap of 110° around its pole (more than a hemisphere, as the cortex is more
+    /// than half a sphere once the medial wall is cut out): its conformal disk is the
+    /// stereographic one, its faces by the rim several times too large. The balanced map
+    /// evens them out, with less angle distortion than the equal-area map of the cap, whose
+    /// mean `|μ|` the closed form gives: `r² = (1 − cos θ)/(1 − cos θ₀)` stretches the
+    /// parallels by `r / sin θ` and the meridians by `r′ = sin θ / (2 r (1 − cos θ₀))`.
+    #[test]
+    fn a_spherical_cap_is_balanced_without_folds_and_with_less_angle_than_equal_area() {
+        let cap = 110f64.to_radians();
+        let mesh = polar_mesh(24, 96, |r, phi| {
+            let theta = r * cap;
+            [
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            ]
+        });
+        let conformal = flatten_to_disk(&mesh, Some([0, 1 + 19 * 96])).unwrap();
+        let balanced = balance_areas(&mesh, &conformal.uv).unwrap();
+        let before = conformal.quality;
+        let after = map_quality(&mesh, &balanced.uv);
+        assert_eq!(after.flipped_faces, 0, "{after:?}");
+        assert!(after.max_abs_mu <= 0.95, "{after:?}");
+        let on_circle = mesh.topology().boundary_loops()[0]
+            .iter()
+            .map(|&v| (balanced.uv[v].norm() - 1.0).abs())
+            .fold(0.0, f64::max);
+        assert!(on_circle < 1e-12, "{on_circle}");
+        let equal_area_mu = {
+            let steps = 100_000;
+            let (mut mu, mut weight) = (0.0, 0.0);
+            for k in 0..steps {
+                let theta = cap * (k as f64 + 0.5) / steps as f64;
+                let r = ((1.0 - theta.cos()) / (1.0 - cap.cos())).sqrt();
+                let (along, across) =
+                    (theta.sin() / (2.0 * r * (1.0 - cap.cos())), r / theta.sin());
+                mu += theta.sin() * (along - across).abs() / (along + across);
+                weight += theta.sin();
+            }
+            mu / weight
+        };
+        eprintln!("conformal {before:?}\nbalanced {after:?}\nequal-area mean |mu| {equal_area_mu}");
+        assert!(
+            after.mean_abs_log_area_ratio <= 0.3 * before.mean_abs_log_area_ratio,
+            "{before:?} {after:?}"
+        );
+        assert!(
+            after.mean_abs_mu < equal_area_mu,
+            "{after:?} vs {equal_area_mu}"
+        );
     }
 }
