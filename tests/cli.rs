@@ -637,10 +637,11 @@ fn another_subjects_own_curves_reach_the_templates_shared_targets() {
 }
 
 /// `flatmap = "balanced"` on fsaverage5: the conformal disk's areas (mean |ln area ratio|
-/// 1.65 against white) evened out to at most 0.28, at mean |μ| at most 0.30, as even as
-/// FreeSurfer's `mris_flatten` map of pycortex's S1 (0.277 and 0.229, with folds); no fold,
-/// every landmark on its target. Targets made on it record the balanced disk, and a conformal
-/// job refuses them by name.
+/// 1.65 against white) evened out to below 0.30, at mean |μ| below 0.30 (FreeSurfer's
+/// `mris_flatten` map of pycortex's S1: 0.277 and 0.229, with folds); no fold, every landmark
+/// on its target, the landmark set's curves too (its calcarine runs by the rim, where the
+/// balanced disk is most anisotropic). Targets made on it record the balanced disk, and a
+/// conformal job refuses them by name.
 #[test]
 fn a_balanced_disk_evens_out_the_areas_and_keeps_its_own_targets() {
     let dir = tempfile::tempdir().unwrap();
@@ -656,22 +657,40 @@ fn a_balanced_disk_evens_out_the_areas_and_keeps_its_own_targets() {
         repair["balance"]["rounds"].as_u64().unwrap() >= 5,
         "{repair}"
     );
-    let flat = &s["flattening"]["distortion"]["white"];
-    assert!(
-        flat["mean_abs_log_area_ratio"].as_f64().unwrap() <= 0.28,
-        "{flat}"
-    );
-    assert!(flat["mean_abs_mu"].as_f64().unwrap() <= 0.30, "{flat}");
-    let q = &s["map"]["distortion"]["white"];
+    for part in [&s["flattening"], &s["map"]] {
+        let q = &part["distortion"]["white"];
+        assert_eq!(q["flipped_faces"], 0, "{q}");
+        assert!(q["max_abs_mu"].as_f64().unwrap() <= 0.95, "{q}");
+        assert!(q["min_jacobian_ratio"].as_f64().unwrap() >= 1e-6, "{q}");
+        assert!(
+            q["mean_abs_log_area_ratio"].as_f64().unwrap() <= 0.30,
+            "{q}"
+        );
+        assert!(q["mean_abs_mu"].as_f64().unwrap() <= 0.30, "{q}");
+    }
+    assert!(s["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
+
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let named = std::fs::read_to_string(format!("{root}/configs/cortex_fsaverage5_named.toml"))
+        .unwrap()
+        .replace("\"data/", &format!("\"{root}/data/"))
+        .replace(
+            "output_dir = \"out/cortex_fsaverage5_named\"",
+            &format!(
+                "output_dir = \"{}\"\nflatmap = \"balanced\"",
+                path_str(&dir.path().join("named"))
+            ),
+        );
+    let named_config = dir.path().join("named.toml");
+    std::fs::write(&named_config, named).unwrap();
+    let n = bhf_ok(&["run", path_str(&named_config)]);
+    let q = &n["map"]["distortion"]["white"];
     assert_eq!(q["flipped_faces"], 0, "{q}");
-    assert!(q["max_abs_mu"].as_f64().unwrap() <= 0.95, "{q}");
-    assert!(q["min_jacobian_ratio"].as_f64().unwrap() >= 1e-6, "{q}");
     assert!(
-        q["mean_abs_log_area_ratio"].as_f64().unwrap() <= 0.28,
+        q["mean_abs_log_area_ratio"].as_f64().unwrap() <= 0.35,
         "{q}"
     );
-    assert!(q["mean_abs_mu"].as_f64().unwrap() <= 0.30, "{q}");
-    assert!(s["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
+    assert!(n["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
 
     let targets = dir.path().join("targets.json");
     bhf_ok(&["targets", path_str(&config), "--output", path_str(&targets)]);

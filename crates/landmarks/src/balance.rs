@@ -23,7 +23,7 @@
 //! - The faces the rounds leave folded or too anisotropic are dealt with the project's way:
 //!   the map's Beltrami coefficient capped at [`REBUILD_ABS_MU`] and the map rebuilt from it by
 //!   the linear Beltrami solver with the boundary held (Lui et al.), then the few faces the
-//!   discretization leaves bad mended locally.
+//!   discretization leaves bad mended locally. The cap leaves the landmark matching room.
 
 use crate::{mend_bad_faces, LandmarkError};
 use bhf_mesh::{
@@ -51,8 +51,10 @@ const SETTLED: f64 = 1e-2;
 /// Faces below this fraction of their share of the disk take the surface's cotangents in
 /// their stretch term (their own would be those of a nearly flat triangle).
 const MIN_AREA_FRACTION: f64 = 1e-3;
-/// The caps tried in turn on the rebuilt map's `|μ|`.
-pub const REBUILD_ABS_MU: [f64; 3] = [0.9, 0.8, 0.6];
+/// The caps tried in turn on the rebuilt map's `|μ|`. The first leaves the landmark matching
+/// (capped at 0.9 against the surface) room to move a curve by the rim: at 0.9, fsaverage5's
+/// calcarine (the landmark set's) could not reach its target.
+pub const REBUILD_ABS_MU: [f64; 3] = [0.85, 0.75, 0.6];
 
 /// An area-balanced map and what the balancing did.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,7 +71,8 @@ pub struct BalanceReport {
     pub rounds: usize,
     /// Faces folded after the rounds.
     pub folded_after_rounds: usize,
-    /// The `|μ|` cap of the rebuild that was kept, if the rounds left a bad face.
+    /// The `|μ|` cap of the rebuild that was kept, if the rounds left a face above the first
+    /// cap, folded or nearly degenerate.
     pub rebuild_abs_mu: Option<f64>,
     /// Faces the rebuild left bad, then mended.
     pub mended_faces: usize,
@@ -129,7 +132,8 @@ pub fn balance_areas(mesh: &TriMesh, uv: &[C64]) -> Result<Balanced, LandmarkErr
         rebuild_abs_mu: None,
         mended_faces: 0,
     };
-    if crate::flatten::bad_faces(mesh, &f).is_empty() {
+    let anisotropy = map_quality(mesh, &f).max_abs_mu;
+    if anisotropy <= REBUILD_ABS_MU[0] && crate::flatten::bad_faces(mesh, &f).is_empty() {
         return Ok(Balanced { uv: f, report });
     }
     let mut failure = None;
