@@ -356,28 +356,89 @@ fn a_subjects_curve_labels_replace_the_landmark_set() {
 fn the_shipped_targets_are_what_bhf_targets_writes_for_the_landmark_set() {
     let dir = tempfile::tempdir().unwrap();
     let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
-    let written = dir.path().join("targets.json");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bhf"))
-        .args([
-            "targets",
+    for (config, shipped) in [
+        (
             "configs/cortex_fsaverage5_named.toml",
-            "--space",
-            "fsaverage5",
-            "--output",
-        ])
-        .arg(&written)
-        .current_dir(root)
-        .output()
-        .unwrap();
+            "data/fsaverage5/targets.json",
+        ),
+        (
+            "configs/cortex_fsaverage5_named_balanced.toml",
+            "data/fsaverage5/targets_balanced.json",
+        ),
+    ] {
+        let written = dir.path().join("targets.json");
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_bhf"))
+            .args(["targets", config, "--space", "fsaverage5", "--output"])
+            .arg(&written)
+            .current_dir(root)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            std::fs::read(&written).unwrap() == std::fs::read(root.join(shipped)).unwrap(),
+            "{shipped} is stale: rewrite it with `bhf targets {config} --space fsaverage5 --output {shipped}`"
+        );
+    }
+}
+
+/// A cohort whose template asks for the area-balanced disk takes the shipped balanced targets:
+/// fsaverage5 itself (sub-01) lands on its own template space, its sulcal depth at the
+/// template's vertices its own, and its map's areas are balanced.
+#[test]
+fn a_balanced_cohort_takes_the_balanced_targets_and_fsaverage5_lands_on_itself() {
+    let dir = tempfile::tempdir().unwrap();
+    let subjects = dir.path().join("subjects");
+    let out = dir.path().join("derivatives");
+    freesurfer_hemisphere(&subjects.join("sub-01"), "lh", &|p| p, None);
+    let template = dir.path().join("template.toml");
+    std::fs::write(&template, "flatmap = \"balanced\"\n").unwrap();
+    let (s, o) = (path_str(&subjects), path_str(&out));
+    let run = bhf(&[
+        "cohort",
+        s,
+        o,
+        "participant",
+        "--hemi",
+        "lh",
+        "--config",
+        path_str(&template),
+    ]);
     assert!(
-        out.status.success(),
+        run.status.success(),
         "{}",
-        String::from_utf8_lossy(&out.stderr)
+        String::from_utf8_lossy(&run.stderr)
     );
+    let anat = out.join("sub-01/anat");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(anat.join("sub-01_hemi-L_summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["flattening"]["repair"]["flatmap"], "balanced");
+    let q = &summary["map"]["distortion"]["white"];
+    assert_eq!(q["flipped_faces"], 0, "{q}");
     assert!(
-        std::fs::read(&written).unwrap() == std::fs::read(root.join("data/fsaverage5/targets.json")).unwrap(),
-        "data/fsaverage5/targets.json is stale: rewrite it with `bhf targets configs/cortex_fsaverage5_named.toml --space fsaverage5 --output data/fsaverage5/targets.json`"
+        q["mean_abs_log_area_ratio"].as_f64().unwrap() <= 0.35,
+        "{q}"
     );
+    let config = std::fs::read_to_string(out.join("sub-01/log/sub-01_hemi-L_config.toml")).unwrap();
+    assert!(config.contains("targets_balanced.json"), "{config}");
+    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    let values = |path: &Path| bhf_io::read_vertex_data(path).unwrap().remove(0).values;
+    let own = values(&root.join("data/fsaverage5/sulc_left.gii.gz"));
+    let resampled = values(&anat.join("sub-01_hemi-L_space-fsaverage5_sulc.shape.gii"));
+    assert_eq!(resampled.len(), own.len());
+    assert_eq!(resampled.iter().filter(|x| x.is_finite()).count(), 9970);
+    let (mut worst, mut scale) = (0.0f64, 0.0f64);
+    for (a, b) in own.iter().zip(&resampled) {
+        if b.is_finite() {
+            worst = worst.max((a - b).abs());
+            scale = scale.max(a.abs());
+        }
+    }
+    assert!(worst <= 1e-6 * scale, "worst {worst} of {scale}");
 }
 
 /// A shipped config with its data paths made absolute and `edit` applied, in `dir`.

@@ -157,9 +157,15 @@ fn template_table(path: Option<&Path>, output_dir: &Path) -> Result<toml::Table>
         let shipped = write_shipped(output_dir)?;
         let put = |p: &Path| toml::Value::String(p.display().to_string());
         table.insert("landmarks".into(), put(&shipped.landmarks));
-        table
-            .entry("targets")
-            .or_insert_with(|| put(&shipped.targets));
+        // The targets in the kind of disk the template asks for.
+        let balanced = table.get("flatmap").and_then(toml::Value::as_str) == Some("balanced");
+        table.entry("targets").or_insert_with(|| {
+            put(if balanced {
+                &shipped.targets_balanced
+            } else {
+                &shipped.targets
+            })
+        });
         // As the shipped targets were made (configs/cortex_fsaverage5_named.toml): the white
         // surface flattened, so that the template itself lands on them as it is.
         table

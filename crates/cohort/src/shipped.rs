@@ -1,12 +1,13 @@
 //! The landmark set and shared targets shipped with the program (fsaverage5's five named
-//! sulci, `data/fsaverage5/`), built into the binary so that an installed `bhf` has them, and
-//! written beside a cohort's outputs for its configs to name.
+//! sulci, `data/fsaverage5/`; targets in the conformal disk and in the area-balanced one),
+//! built into the binary so that an installed `bhf` has them, and written beside a cohort's
+//! outputs for its configs to name.
 
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 
 /// The shipped template's files: name in its folder, bytes.
-const FILES: [(&str, &[u8]); 4] = [
+const FILES: [(&str, &[u8]); 5] = [
     (
         "landmarks.toml",
         include_bytes!("../../../data/fsaverage5/landmarks.toml"),
@@ -23,12 +24,18 @@ const FILES: [(&str, &[u8]); 4] = [
         "targets.json",
         include_bytes!("../../../data/fsaverage5/targets.json"),
     ),
+    (
+        "targets_balanced.json",
+        include_bytes!("../../../data/fsaverage5/targets_balanced.json"),
+    ),
 ];
 
 /// The shipped landmark set and targets, as written under `output_dir`.
 pub struct Shipped {
     pub landmarks: PathBuf,
+    /// In the conformal disk, and in the area-balanced one (`flatmap = "balanced"`).
     pub targets: PathBuf,
+    pub targets_balanced: PathBuf,
 }
 
 /// Where the shipped template's files go in a cohort's output folder.
@@ -46,6 +53,7 @@ pub fn write_shipped(output_dir: &Path) -> Result<Shipped> {
     Ok(Shipped {
         landmarks: dir.join("landmarks.toml"),
         targets: dir.join("targets.json"),
+        targets_balanced: dir.join("targets_balanced.json"),
     })
 }
 
