@@ -439,6 +439,24 @@ fn a_balanced_cohort_takes_the_balanced_targets_and_fsaverage5_lands_on_itself()
         }
     }
     assert!(worst <= 1e-6 * scale, "worst {worst} of {scale}");
+    // Conformal targets named by such a template: refused once, before any job.
+    std::fs::write(
+        &template,
+        format!(
+            "flatmap = \"balanced\"\ntargets = \"{}\"\n",
+            path_str(&root.join("data/fsaverage5/targets.json"))
+        ),
+    )
+    .unwrap();
+    super::assert_fails_with(
+        &["cohort", s, o, "configs", "--config", path_str(&template)],
+        &[
+            "template.toml",
+            "targets.json",
+            "conformal disk",
+            "flatmap = \"conformal\"",
+        ],
+    );
 }
 
 /// A shipped config with its data paths made absolute and `edit` applied, in `dir`.

@@ -6,7 +6,8 @@ use crate::discover::{discover, Found, HemiName};
 use crate::shipped::{write_if_changed, write_shipped};
 use anyhow::{bail, Context, Result};
 use bhf_cortex::{
-    files, output_files, output_name, read_landmark_set, targets_space, CortexJob, Hemi, MedialWall,
+    files, output_files, output_name, read_landmark_set, targets_header, CortexJob, Flatmap, Hemi,
+    MedialWall,
 };
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -77,7 +78,11 @@ pub fn prepare_entries(cohort: &Cohort) -> Result<Vec<Entry>> {
     let found = discover(&subjects_dir, &cohort.labels)?;
     let template = template_table(cohort.template.as_deref(), &output_dir)?;
     let space = match template.get("targets") {
-        Some(toml::Value::String(path)) => targets_space(Path::new(path))?,
+        Some(toml::Value::String(path)) => {
+            let header = targets_header(Path::new(path))?;
+            check_flatmap(&template, path, header.flatmap, cohort.template.as_deref())?;
+            header.space
+        }
         _ => None,
     };
     let description = dataset_description(&subjects_dir);
@@ -118,6 +123,35 @@ fn dataset_description(subjects_dir: &Path) -> String {
         "SourceDatasets": [{ "URL": format!("file://{}", subjects_dir.display()) }]
     });
     serde_json::to_string_pretty(&description).expect("plain JSON") + "\n"
+}
+
+/// Refuses, once for the cohort, targets in another kind of disk than the template's
+/// `flatmap` (every job would refuse them).
+fn check_flatmap(
+    template: &toml::Table,
+    targets: &str,
+    theirs: Flatmap,
+    template_path: Option<&Path>,
+) -> Result<()> {
+    let asked: Flatmap = match template.get("flatmap") {
+        None => Flatmap::Conformal,
+        // A bad value is the jobs' to name, with the rest of the config.
+        Some(value) => match value.clone().try_into() {
+            Ok(kind) => kind,
+            Err(_) => return Ok(()),
+        },
+    };
+    if asked != theirs {
+        let named = template_path.map_or("the cohort".to_string(), |p| p.display().to_string());
+        bail!(
+            "{named}: the targets {targets} are in a {} disk and the template's is {}: set `flatmap = \"{}\"`, or give targets made with `flatmap = \"{}\"`",
+            theirs.name(),
+            asked.name(),
+            theirs.name(),
+            asked.name()
+        );
+    }
+    Ok(())
 }
 
 /// The template's table, checked, its paths made absolute, the shipped landmark set and

@@ -52,7 +52,7 @@ pub use resample::{read_disk_map, resample, DiskMap, DiskMapKind, Resampling};
 pub use run::{finish, run, run_keeping};
 pub use subdivision::Subdivision;
 pub use summary::{hex, peak_resident_mb, share_one_heap, Provenance, Quality, Stage, Summary};
-pub use targets::{compute_targets, targets_space, Targets, TemplateDisk};
+pub use targets::{compute_targets, targets_header, Targets, TargetsHeader, TemplateDisk};
 pub use work::{
     assemble_dir, plan_to_dir, solve_file, FileEntry, Manifest, SolveReport, UnitEntry,
 };

@@ -96,12 +96,23 @@ impl TemplateDisk {
     }
 }
 
-/// The name of the template disk a targets file carries (`bhf targets --space`), if any.
-pub fn targets_space(path: &std::path::Path) -> Result<Option<String>> {
-    /// Only the disk's name is read; the rest of the file is checked by the jobs.
+/// What a cohort reads of a targets file before its jobs read it whole.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TargetsHeader {
+    /// The name of the template disk it carries (`bhf targets --space`), if any.
+    pub space: Option<String>,
+    /// The kind of disk the targets are in.
+    pub flatmap: Flatmap,
+}
+
+/// The [`TargetsHeader`] of the targets file at `path`.
+pub fn targets_header(path: &std::path::Path) -> Result<TargetsHeader> {
+    /// Only these fields are read; the rest of the file is checked by the jobs.
     #[derive(Deserialize)]
-    struct Named {
+    struct Header {
         disk: Option<SpaceOnly>,
+        #[serde(default)]
+        flatmap: Flatmap,
     }
     #[derive(Deserialize)]
     struct SpaceOnly {
@@ -110,9 +121,12 @@ pub fn targets_space(path: &std::path::Path) -> Result<Option<String>> {
     use anyhow::Context;
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("{}: cannot read the targets", path.display()))?;
-    let named: Named = serde_json::from_str(&text)
+    let header: Header = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a targets file of bhf targets", path.display()))?;
-    Ok(named.disk.map(|d| d.space))
+    Ok(TargetsHeader {
+        space: header.disk.map(|d| d.space),
+        flatmap: header.flatmap,
+    })
 }
 
 /// The hemisphere a disk shows: `hemi`, or the other one when mirrored.
