@@ -557,30 +557,38 @@ fn cortex_config(dir: &Path, edit: &[(&str, &str)]) -> PathBuf {
     path
 }
 
-/// A real individual subject (pycortex's S1, data/s1), its files as the package ships them:
-/// the cotangent map folds at its creases, the convex-combination map takes over, and the
-/// map keeps every promise, near-conformal against the white surface it flattens.
-#[test]
-fn a_real_subjects_white_surface_flattens_and_matches_without_folds() {
+/// The summary of `configs/cortex_s1_lh.toml` run in `dir` with `extra` added at its top
+/// level.
+fn s1_run(dir: &Path, extra: &str) -> serde_json::Value {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
-    let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(format!("{root}/configs/cortex_s1_lh.toml"))
         .unwrap()
         .replace("\"data/", &format!("\"{root}/data/"))
         .replace(
             "output_dir = \"out/cortex_s1_lh\"",
-            &format!("output_dir = \"{}\"", path_str(&dir.path().join("out"))),
+            &format!("output_dir = \"{}\"\n{extra}", path_str(&dir.join("out"))),
         );
-    let config = dir.path().join("s1.toml");
+    let config = dir.join("s1.toml");
     std::fs::write(&config, text).unwrap();
-    let s = bhf_ok(&["run", path_str(&config)]);
+    bhf_ok(&["run", path_str(&config)])
+}
+
+/// A real individual subject (pycortex's S1, data/s1), its files as the package ships them:
+/// the relaxation cuts of its flat patch are given back to the cortex, the cotangent map
+/// folds at its creases, the convex-combination map takes over, and the map keeps every
+/// promise, near-conformal against the white surface it flattens.
+#[test]
+fn a_real_subjects_white_surface_flattens_and_matches_without_folds() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = s1_run(dir.path(), "");
     let repair = &s["flattening"]["repair"];
     assert_eq!(repair["convex_fallback"], true, "{repair}");
     assert!(
         repair["mean_value_vertices"].as_u64().unwrap() > 10_000,
         "{repair}"
     );
-    assert_eq!(s["medial_wall_vertices"], 6433);
+    assert_eq!(s["medial_wall_vertices"], 6433 - 605);
+    assert_eq!(s["closed_cut_vertices"], 605);
     for part in [&s["flattening"], &s["map"]] {
         let q = &part["distortion"]["white"];
         assert_eq!(q["flipped_faces"], 0, "{q}");
@@ -592,13 +600,36 @@ fn a_real_subjects_white_surface_flattens_and_matches_without_folds() {
     assert_eq!(s["curves"].as_array().unwrap().len(), 5);
 }
 
+/// `flatmap = "balanced"` on the real subject S1: the conformal disk (mean |ln area ratio|
+/// 1.60 against white) evened out to below 0.28 at mean |μ| 0.306 (FreeSurfer's
+/// `mris_flatten` map of the same subject: 0.277 and 0.229, with 30 folded faces); no fold,
+/// every landmark on its target.
+#[test]
+fn a_real_subjects_balanced_disk_evens_out_the_areas_without_folds() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = s1_run(dir.path(), "flatmap = \"balanced\"");
+    assert_eq!(s["flattening"]["repair"]["flatmap"], "balanced");
+    for part in [&s["flattening"], &s["map"]] {
+        let q = &part["distortion"]["white"];
+        assert_eq!(q["flipped_faces"], 0, "{q}");
+        assert!(q["min_jacobian_ratio"].as_f64().unwrap() >= 1e-6, "{q}");
+        assert!(q["max_abs_mu"].as_f64().unwrap() <= 0.95, "{q}");
+        assert!(
+            q["mean_abs_log_area_ratio"].as_f64().unwrap() <= 0.28,
+            "{q}"
+        );
+        assert!(q["mean_abs_mu"].as_f64().unwrap() <= 0.31, "{q}");
+    }
+    assert!(s["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
+}
+
 /// pycortex's S1 with curves of its own named as the landmark set's (each end point the S1
 /// white vertex nearest the fsaverage5 end point once both surfaces are centred and scaled to
 /// unit spread per axis) and fsaverage5's shared targets, without a landmark set: another
-/// mesh, its own medial wall and relaxation cuts, so another conformal disk. After the disk
-/// automorphism the curves are still 0.37 (rms) from their targets, beyond the local
-/// matchings' reach; the coarse matching of the whole disk brings them there first, and the
-/// map reaches every target without a fold.
+/// mesh, its own medial wall, so another conformal disk. After the disk automorphism the
+/// curves are still 0.075 (rms) from their targets (0.37 with the relaxation cuts left as
+/// slits), beyond the local matchings' reach; the coarse matching of the whole disk brings
+/// them there first, and the map reaches every target without a fold.
 #[test]
 fn another_subjects_own_curves_reach_the_templates_shared_targets() {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
@@ -624,7 +655,7 @@ fn another_subjects_own_curves_reach_the_templates_shared_targets() {
     let s = bhf_ok(&["run", path_str(&config)]);
     let alignment = &s["alignment"];
     assert!(
-        alignment["rms_after"].as_f64().unwrap() > 0.3,
+        alignment["rms_after"].as_f64().unwrap() > 0.06,
         "{alignment}"
     );
     let coarse = &alignment["coarse"];
@@ -637,7 +668,7 @@ fn another_subjects_own_curves_reach_the_templates_shared_targets() {
 }
 
 /// `flatmap = "balanced"` on fsaverage5: the conformal disk's areas (mean |ln area ratio|
-/// 1.65 against white) evened out to below 0.30, at mean |μ| below 0.30 (FreeSurfer's
+/// 1.65 against white) evened out to below 0.28, at mean |μ| below 0.30 (FreeSurfer's
 /// `mris_flatten` map of pycortex's S1: 0.277 and 0.229, with folds); no fold, every landmark
 /// on its target, the landmark set's curves too (its calcarine runs by the rim, where the
 /// balanced disk is most anisotropic). Targets made on it record the balanced disk, and a
@@ -663,7 +694,7 @@ fn a_balanced_disk_evens_out_the_areas_and_keeps_its_own_targets() {
         assert!(q["max_abs_mu"].as_f64().unwrap() <= 0.95, "{q}");
         assert!(q["min_jacobian_ratio"].as_f64().unwrap() >= 1e-6, "{q}");
         assert!(
-            q["mean_abs_log_area_ratio"].as_f64().unwrap() <= 0.30,
+            q["mean_abs_log_area_ratio"].as_f64().unwrap() <= 0.28,
             "{q}"
         );
         assert!(q["mean_abs_mu"].as_f64().unwrap() <= 0.30, "{q}");
@@ -687,9 +718,10 @@ fn a_balanced_disk_evens_out_the_areas_and_keeps_its_own_targets() {
     let q = &n["map"]["distortion"]["white"];
     assert_eq!(q["flipped_faces"], 0, "{q}");
     assert!(
-        q["mean_abs_log_area_ratio"].as_f64().unwrap() <= 0.35,
+        q["mean_abs_log_area_ratio"].as_f64().unwrap() <= 0.31,
         "{q}"
     );
+    assert!(q["mean_abs_mu"].as_f64().unwrap() <= 0.31, "{q}");
     assert!(n["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
 
     let targets = dir.path().join("targets.json");

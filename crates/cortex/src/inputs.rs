@@ -29,6 +29,8 @@ pub struct Inputs {
     pub inflated: Option<Vec<[f64; 3]>>,
     /// On the input surface's vertices: the cut is made there, before subdivision.
     pub medial_wall: Vec<bool>,
+    /// Vertices of a cut patch's relaxation cuts given back to the cortex (see `cuts`).
+    pub closed_cut_vertices: usize,
     pub sulc: Vec<f64>,
     /// The landmark curves, in order.
     pub curves: Vec<InputCurve>,
@@ -183,7 +185,12 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
     if let (Some(path), Some(points)) = (&files.sphere, &sphere) {
         check_sphere(path, points)?;
     }
-    let medial_wall = wall_mask(&files.medial_wall, wall?, count)?;
+    let mut medial_wall = wall_mask(&files.medial_wall, wall?, count)?;
+    let mut closed_cut_vertices = 0;
+    if let MedialWall::Patch(_) = files.medial_wall {
+        (medial_wall, closed_cut_vertices) =
+            crate::cuts::closed_relaxation_cuts(&white.triangles, &medial_wall);
+    }
     if let Some(hemi) = files.hemi {
         warn_if_other_side(hemi, &files.white, &white.points, &medial_wall);
     }
@@ -253,6 +260,7 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
         pial,
         inflated,
         medial_wall,
+        closed_cut_vertices,
         sulc,
         curves,
         anchors,

@@ -18,6 +18,7 @@
 //! line depends on it.
 
 mod assemble;
+mod cuts;
 mod files;
 mod inputs;
 mod job;

@@ -37,6 +37,8 @@ pub struct Prepared {
     pub input_vertices: usize,
     pub surface_vertices: usize,
     pub medial_wall_vertices: usize,
+    /// Of a cut patch's wall, the relaxation cuts' vertices given back to the cortex.
+    pub closed_cut_vertices: usize,
     pub trimmed: TrimmedFaces,
     /// Surface id of every patch vertex.
     pub original: Vec<usize>,
@@ -371,6 +373,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         input_vertices: inputs.subdivision.original_count(),
         surface_vertices: inputs.white.len(),
         medial_wall_vertices: inputs.medial_wall.iter().filter(|&&w| w).count(),
+        closed_cut_vertices: inputs.closed_cut_vertices,
         trimmed: TrimmedFaces {
             component_faces: patch.trimmed.component_faces,
             pinch_faces: patch.trimmed.pinch_faces,
@@ -607,7 +610,7 @@ fn placed(
 /// The root mean square distance of a curve from its shared target, after the alignment, up
 /// to which the local matchings close it alone: 1.25 × the farthest curve of fsaverage5's
 /// mirrored right hemisphere (central, 0.040), which they do. Farther (another mesh's
-/// flattening: Conte69 0.26, pycortex's S1 0.47), the coarse matching of the whole disk moves
+/// flattening: Conte69 0.26, pycortex's S1 0.47 with its relaxation cuts as slits), the coarse matching of the whole disk moves
 /// the curves first.
 const LOCAL_REACH: f64 = 0.05;
 

@@ -22,6 +22,8 @@ pub struct Summary {
     pub input_vertices: usize,
     pub surface_vertices: usize,
     pub medial_wall_vertices: usize,
+    /// Relaxation cuts of a cut patch given back to the cortex: their vertices.
+    pub closed_cut_vertices: usize,
     pub trimmed_faces: TrimmedFaces,
     pub patch_vertices: usize,
     pub patch_faces: usize,
@@ -231,6 +233,7 @@ impl Summary {
             input_vertices: prepared.input_vertices,
             surface_vertices: prepared.surface_vertices,
             medial_wall_vertices: prepared.medial_wall_vertices,
+            closed_cut_vertices: prepared.closed_cut_vertices,
             trimmed_faces: prepared.trimmed,
             patch_vertices: prepared.uv.len(),
             patch_faces: prepared.faces.len(),

@@ -31,13 +31,14 @@ use bhf_mesh::{
 };
 use std::f64::consts::TAU;
 
-/// Rounds of reweighting at most (each one sparse Cholesky on the same pattern).
-pub const BALANCE_ROUNDS: usize = 20;
+/// Rounds of reweighting at most (each one sparse Cholesky on the same pattern). After 14,
+/// fsaverage5 gains 0.003 in mean |μ| in six more rounds, at 10 ms each.
+pub const BALANCE_ROUNDS: usize = 14;
 /// The weight λ of the stretch energy inside the disk…
-const INNER_LAMBDA: f64 = 0.5;
+const INNER_LAMBDA: f64 = 0.35;
 /// … and at the circle, reached by a linear ramp from [`RIM_FROM`] (the disk's radius is 1).
 const RIM_LAMBDA: f64 = 0.95;
-const RIM_FROM: f64 = 0.7;
+const RIM_FROM: f64 = 0.5;
 /// The power of the area ratio a boundary arc is scaled by each round.
 const BOUNDARY_RATE: f64 = 0.5;
 /// A round that folds more than this fraction of the faces (and more than
@@ -51,10 +52,10 @@ const SETTLED: f64 = 1e-2;
 /// Faces below this fraction of their share of the disk take the surface's cotangents in
 /// their stretch term (their own would be those of a nearly flat triangle).
 const MIN_AREA_FRACTION: f64 = 1e-3;
-/// The caps tried in turn on the rebuilt map's `|μ|`. The first leaves the landmark matching
-/// (capped at 0.9 against the surface) room to move a curve by the rim: at 0.9, fsaverage5's
-/// calcarine (the landmark set's) could not reach its target.
-pub const REBUILD_ABS_MU: [f64; 3] = [0.85, 0.75, 0.6];
+/// The caps tried in turn on the rebuilt map's `|μ|`. The first is the landmark matching's
+/// own, which leaves a face that anisotropic a little headroom of its own to move a curve by
+/// the rim (a lower cap leaves the areas less even).
+pub const REBUILD_ABS_MU: [f64; 3] = [0.9, 0.75, 0.6];
 
 /// An area-balanced map and what the balancing did.
 #[derive(Debug, Clone, PartialEq)]

@@ -49,7 +49,7 @@ pub enum LandmarkError {
     },
     #[error("the coarse triangulation of the disk failed: {0}")]
     Triangulation(String),
-    #[error("the landmarks cannot reach their targets inside the region without |mu| above {max_abs_mu}: after {solves} solves, a landmark vertex is still {distance:.3e} from its target")]
+    #[error("the landmarks cannot reach their targets inside the region without |mu| above {max_abs_mu} (a little more where the start has more): after {solves} solves, a landmark vertex is still {distance:.3e} from its target")]
     Unreachable {
         vertex: usize,
         distance: f64,

@@ -5,14 +5,16 @@
 //! From the flattening, the first map is the quasi-harmonic one: the linear Beltrami solution
 //! with the flattening's own μ (the surface's conformal structure), the region's boundary
 //! kept and every landmark vertex on its target. Where that folds or nearly folds a face, the
-//! map is rebuilt with its μ truncated below the cap (the larger of [`MATCHING_MAX_ABS_MU`] and
-//! the start's own largest `|μ|` on the region: a face the start has is not refused), under the same values,
-//! until no face is left above the cap. When the rebuilds do not settle, the targets are
+//! map is rebuilt with its μ truncated below the face's cap, under the same values, until no
+//! face is left above its cap. A face's cap is [`MATCHING_MAX_ABS_MU`], or where the start is
+//! already that anisotropic (the rim of an area-balanced disk), the start's own `|μ|` plus
+//! [`MATCHING_HEADROOM`], up to the flattening's cap: the matching can move a curve there too. When the rebuilds do not settle, the targets are
 //! approached in stages (a fraction of the way from where the landmarks are, each stage
 //! settled by the same rebuilds from the last stage's μ), halving a stage that does not settle.
 
 use crate::LandmarkError;
-use bhf_mesh::{differentials, map_quality, reindexed, LinearBeltramiSolver, TriMesh, C64};
+use crate::FLATTENING_MAX_ABS_MU;
+use bhf_mesh::{differentials, reindexed, LinearBeltramiSolver, TriMesh, C64};
 
 /// A local landmark-matching map on a region.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,8 +27,11 @@ pub struct Matching {
     pub stages: usize,
 }
 
-/// No face of a landmark map gets a larger `|μ|` (against the surface).
+/// No face of a landmark map gets a larger `|μ|` (against the surface)…
 pub const MATCHING_MAX_ABS_MU: f64 = 0.9;
+/// … unless its start is within this of it: then its start's `|μ|` plus this, at most
+/// [`FLATTENING_MAX_ABS_MU`].
+const MATCHING_HEADROOM: f64 = 0.05;
 /// Truncated coefficients get this fraction of the cap, so that the rebuilt map lands under it.
 const TRUNCATION: f64 = 0.98;
 /// Rebuilds one stage may take before it counts as unsettled.
@@ -49,7 +54,7 @@ pub fn match_landmarks(
     match_landmarks_under(mesh, start, region, landmarks, MATCHING_MAX_ABS_MU)
 }
 
-/// [`match_landmarks`] with the cap `max_abs_mu` instead of [`MATCHING_MAX_ABS_MU`].
+/// [`match_landmarks`] with the base cap `max_abs_mu` instead of [`MATCHING_MAX_ABS_MU`].
 pub fn match_landmarks_under(
     mesh: &TriMesh,
     start: &[C64],
@@ -73,8 +78,12 @@ pub fn match_landmarks_under(
         goals.push((i, target));
     }
     let mut f: Vec<C64> = original.iter().map(|&v| start[v]).collect();
-    let cap = map_quality(&sub, &f).max_abs_mu.max(max_abs_mu);
-    let mut solver = LinearBeltramiSolver::new(&sub, &coefficients(&sub, &f), &fixed)?;
+    let start_mu = coefficients(&sub, &f);
+    let caps: Vec<f64> = start_mu
+        .iter()
+        .map(|m| face_cap(m.norm(), max_abs_mu))
+        .collect();
+    let mut solver = LinearBeltramiSolver::new(&sub, &start_mu, &fixed)?;
     let (mut reached, mut stage, mut solves, mut stages) = (0.0f64, 1.0f64, 0, 0);
     while reached < 1.0 {
         let goal = (reached + stage).min(1.0);
@@ -87,7 +96,7 @@ pub fn match_landmarks_under(
                 f[i] + (goal - reached) / (1.0 - reached) * (target - f[i])
             };
         }
-        match settle(&sub, &mut solver, &values, cap, &mut solves)? {
+        match settle(&sub, &mut solver, &values, &caps, &mut solves)? {
             Some(settled) => {
                 f = settled;
                 reached = goal;
@@ -101,7 +110,7 @@ pub fn match_landmarks_under(
                     vertex: original[vertex],
                     distance,
                     solves,
-                    max_abs_mu: cap,
+                    max_abs_mu,
                 });
             }
         }
@@ -117,33 +126,45 @@ pub fn match_landmarks_under(
     })
 }
 
+/// The cap of a face whose start has `|μ|` `start`, under the base cap `base` (module doc).
+fn face_cap(start: f64, base: f64) -> f64 {
+    let raised = (start + MATCHING_HEADROOM).min(FLATTENING_MAX_ABS_MU);
+    base.max(raised).max(start)
+}
+
 /// The linear Beltrami solution with `solver`'s coefficient and `values` at the fixed
-/// vertices, rebuilt with its own μ truncated below the cap until no face is folded or above
-/// it; `None` if [`REBUILDS_PER_STAGE`] rebuilds do not get there.
+/// vertices, rebuilt with its own μ truncated below each face's cap (`caps`, `F`) until no
+/// face is above its cap (a folded face has `|μ| > 1`); `None` if [`REBUILDS_PER_STAGE`]
+/// rebuilds do not get there.
 fn settle(
     sub: &TriMesh,
     solver: &mut LinearBeltramiSolver,
     values: &[C64],
-    cap: f64,
+    caps: &[f64],
     solves: &mut usize,
 ) -> Result<Option<Vec<C64>>, LandmarkError> {
     let mut f = solver.solve(values);
     *solves += 1;
     for _ in 0..REBUILDS_PER_STAGE {
-        let q = map_quality(sub, &f);
-        if q.flipped_faces == 0 && q.max_abs_mu <= cap {
+        let mu = coefficients(sub, &f);
+        if within(&mu, caps) {
             return Ok(Some(f));
         }
-        let mu: Vec<C64> = coefficients(sub, &f)
+        let mu: Vec<C64> = mu
             .into_iter()
-            .map(|m| truncated(m, TRUNCATION * cap))
+            .zip(caps)
+            .map(|(m, cap)| truncated(m, TRUNCATION * cap))
             .collect();
         *solver = solver.with_mu(sub, &mu)?;
         f = solver.solve(values);
         *solves += 1;
     }
-    let q = map_quality(sub, &f);
-    Ok((q.flipped_faces == 0 && q.max_abs_mu <= cap).then_some(f))
+    Ok(within(&coefficients(sub, &f), caps).then_some(f))
+}
+
+/// Every face's `|μ|` at most its cap (false where it is not a number: a degenerate image).
+fn within(mu: &[C64], caps: &[f64]) -> bool {
+    mu.iter().zip(caps).all(|(m, &cap)| m.norm() <= cap)
 }
 
 fn coefficients(sub: &TriMesh, f: &[C64]) -> Vec<C64> {
