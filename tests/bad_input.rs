@@ -187,7 +187,7 @@ fn cortex_refuses(edit: &[(&str, &str)], expect: &[&str]) {
 fn a_cortex_config_with_values_that_cannot_work_is_refused_by_key() {
     let groups = "groups = [[0, 1, 2], [3, 4]]";
     let with = |extra: &str| format!("{groups}\n{extra}");
-    let cases: [(String, &[&str]); 9] = [
+    let cases: [(String, &[&str]); 12] = [
         (
             "groups = [[0, 1, 2, 3, 4], []]".into(),
             &["group 1 is empty"],
@@ -214,6 +214,18 @@ fn a_cortex_config_with_values_that_cannot_work_is_refused_by_key() {
         (
             with("[bands]\nstall_tolerance = nan"),
             &["bands.stall_tolerance"],
+        ),
+        (
+            with("measures = { \"cortical thickness\" = \"t.gii\" }"),
+            &["measures", "letters and digits", "cortical thickness"],
+        ),
+        (
+            with("measures = [\"sulc\"]"),
+            &["measures", "`sulc`", "already"],
+        ),
+        (
+            with("measures = [\"thickness\"]"),
+            &["measures", "FreeSurfer `subject`", "thickness = FILE"],
         ),
     ];
     for (edit, expect) in cases {

@@ -1738,6 +1738,11 @@ fn freesurfer_hemisphere(
     let sulc: Vec<f64> = order.iter().map(|&v| sulc[0].values[v]).collect();
     bhf_io::write_curv(&dir.join(format!("surf/{hemi}.sulc")), &sulc, 20480).unwrap();
     let thick = bhf_io::read_vertex_data(&data.join(format!("thick_{side}.gii.gz"))).unwrap();
+    for (file, name) in [("curv", "curv"), ("thick", "thickness")] {
+        let values = bhf_io::read_vertex_data(&data.join(format!("{file}_{side}.gii.gz"))).unwrap();
+        let values: Vec<f64> = order.iter().map(|&v| values[0].values[v]).collect();
+        bhf_io::write_curv(&dir.join(format!("surf/{hemi}.{name}")), &values, 20480).unwrap();
+    }
     let cortex: Vec<usize> = (0..n)
         .filter(|&k| thick[0].values[order[k]] != 0.0)
         .collect();

@@ -459,6 +459,87 @@ fn a_balanced_cohort_takes_the_balanced_targets_and_fsaverage5_lands_on_itself()
     );
 }
 
+/// A cohort template's `measures`: each subject's curvature and thickness land on the
+/// template's vertices beside its sulcal depth. fsaverage5 itself gets its own values back,
+/// the group's mean of two copies is the copy and their deviation 0, and a subject without
+/// one of the files is refused by name before it runs.
+#[test]
+fn a_cohorts_measures_land_on_the_template_and_two_copies_average_to_the_copy() {
+    let dir = tempfile::tempdir().unwrap();
+    let subjects = dir.path().join("subjects");
+    let out = dir.path().join("derivatives");
+    for label in ["sub-01", "sub-02", "sub-03"] {
+        freesurfer_hemisphere(&subjects.join(label), "lh", &|p| p, None);
+    }
+    std::fs::remove_file(subjects.join("sub-03/surf/lh.thickness")).unwrap();
+    let template = dir.path().join("template.toml");
+    std::fs::write(&template, "measures = [\"curv\", \"thickness\"]\n").unwrap();
+    let (s, o) = (path_str(&subjects), path_str(&out));
+    let t = path_str(&template);
+    let listed = bhf(&["cohort", s, o, "configs", "--hemi", "lh", "--config", t]);
+    let entries: serde_json::Value = serde_json::from_slice(&listed.stdout).unwrap();
+    let third = &entries[2];
+    assert_eq!(third["status"], "failed", "{third}");
+    assert!(
+        third["error"]
+            .as_str()
+            .unwrap()
+            .contains("sub-03/surf/lh.thickness"),
+        "{third}"
+    );
+    let first = &entries[0];
+    let inputs = first["inputs"].as_array().unwrap();
+    for end in ["lh.curv", "lh.thickness"] {
+        assert!(
+            inputs.iter().any(|i| i.as_str().unwrap().ends_with(end)),
+            "{end}: {inputs:?}"
+        );
+    }
+    std::fs::remove_dir_all(subjects.join("sub-03")).unwrap();
+    for step in ["participant", "group"] {
+        let run = bhf(&["cohort", s, o, step, "--hemi", "lh", "--config", t]);
+        assert!(
+            run.status.success(),
+            "{step}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    }
+    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    let values = |path: &Path| bhf_io::read_vertex_data(path).unwrap().remove(0).values;
+    for (file, measure) in [("curv", "curv"), ("thick", "thickness")] {
+        let own = values(&root.join(format!("data/fsaverage5/{file}_left.gii.gz")));
+        let scale = own.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let at = |label: &str| {
+            values(&out.join(format!(
+                "{label}/anat/{label}_hemi-L_space-fsaverage5_{measure}.shape.gii"
+            )))
+        };
+        let (one, two) = (at("sub-01"), at("sub-02"));
+        assert_eq!(one.len(), 10242, "{measure}");
+        let cortex: Vec<usize> = (0..10242).filter(|&v| one[v].is_finite()).collect();
+        assert_eq!(
+            cortex.len(),
+            9970,
+            "{measure}: NaN on the template's medial wall"
+        );
+        let group = |desc: &str| {
+            values(&out.join(format!(
+                "group/hemi-L_space-fsaverage5_desc-{desc}_{measure}.shape.gii"
+            )))
+        };
+        let (mean, sd) = (group("mean"), group("sd"));
+        for &v in &cortex {
+            assert!((one[v] - own[v]).abs() <= 1e-6 * scale, "{measure} at {v}");
+            assert_eq!(one[v], two[v], "{measure} at {v}: the copies differ");
+            assert!(
+                (mean[v] - one[v]).abs() <= 1e-12 * scale,
+                "{measure} at {v}"
+            );
+            assert!(sd[v].abs() <= 1e-12 * scale, "{measure} at {v}");
+        }
+    }
+}
+
 /// A shipped config with its data paths made absolute and `edit` applied, in `dir`.
 fn edited_config(dir: &Path, name: &str, edit: &dyn Fn(String) -> String) -> std::path::PathBuf {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");

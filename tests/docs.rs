@@ -6,7 +6,7 @@ use bhf_cli::config::{
 };
 use bhf_cortex::{
     BandOptions, CortexJob, CurveSource, CurveSpec, CurveTarget, Flatmap, GiftiSubject, Hemi,
-    MedialWall, Mode, RegistrationJob, Subject, SurfaceKind,
+    Measures, MedialWall, Mode, RegistrationJob, Subject, SurfaceKind,
 };
 use bhf_flow::FixedPoints;
 use bhf_inpaint::InpaintOptions;
@@ -91,6 +91,7 @@ fn cortex_samples() -> Vec<CortexJob> {
         sphere: p("s"),
         medial_wall: Some(MedialWall::Thickness("t".into())),
         sulc: p("s"),
+        measures: Measures::Files([("thickness".to_string(), PathBuf::from("t"))].into()),
         hemi: Some(Hemi::Lh),
         mirror: true,
         flatten: Some(SurfaceKind::White),
@@ -113,7 +114,12 @@ fn cortex_samples() -> Vec<CortexJob> {
         medial_wall: Some(wall),
         ..base.clone()
     };
+    let in_folder = CortexJob {
+        measures: Measures::InFolder(vec!["curv".into()]),
+        ..base.clone()
+    };
     vec![
+        in_folder,
         with_wall(MedialWall::Mask("m".into())),
         with_wall(MedialWall::Cortex("c".into())),
         with_wall(MedialWall::Patch("p".into())),

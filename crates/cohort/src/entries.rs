@@ -169,6 +169,12 @@ fn template_table(path: Option<&Path>, output_dir: &Path) -> Result<toml::Table>
                     path.display()
                 );
             }
+            if let Some(toml::Value::Table(_)) = table.get("measures") {
+                bail!(
+                    "{}: `measures` of a cohort template names each subject's own files: measures = [\"curv\", \"thickness\"] (surf/?h.curv, surf/?h.thickness), not files",
+                    path.display()
+                );
+            }
             match table.get("job") {
                 None => {}
                 Some(toml::Value::String(kind)) if kind == "cortex" => {}
@@ -227,10 +233,13 @@ fn entry(
         HemiName::Lh => Hemi::Lh,
         HemiName::Rh => Hemi::Rh,
     };
-    let outputs: Vec<String> = output_files(space)
-        .iter()
-        .map(|f| shown(&anat.join(output_name(f, Some(label), Some(side)))))
-        .collect();
+    let outputs_of = |measures: &[String]| -> Vec<String> {
+        output_files(space, measures)
+            .iter()
+            .map(|f| shown(&anat.join(output_name(f, Some(label), Some(side)))))
+            .collect()
+    };
+    let outputs = outputs_of(&[]);
     let mut entry = Entry {
         subject: label.clone(),
         hemi: hemi.freesurfer(),
@@ -277,6 +286,7 @@ fn entry(
         Some(t) => format!("{}: the template", t.display()),
         None => "the cohort's default config".into(),
     })?;
+    entry.outputs = outputs_of(&job.measures.names());
     match inputs_of(&job, side) {
         Ok(inputs) => {
             entry.inputs = inputs;
@@ -395,6 +405,7 @@ fn inputs_of(job: &CortexJob, hemi: Hemi) -> Result<Vec<String>> {
     ]
     .into_iter()
     .flatten()
+    .chain(f.measures.into_iter().map(|(_, path)| path))
     .collect();
     if let Some(set) = &job.landmarks {
         inputs.push(set.clone());

@@ -1,6 +1,7 @@
-//! The cohort's maps on the template's vertices: per hemisphere, the mean and the standard
-//! deviation of every good subject's `space-<template>` sulcal depth, vertex by vertex (a
-//! right hemisphere's on the left template's vertices, as its disk shows a left one).
+//! The cohort's maps on the template's vertices: per hemisphere and measure (the sulcal depth
+//! and the config's `measures`), the mean and the standard deviation of every good subject's
+//! `space-<template>` map, vertex by vertex (a right hemisphere's on the left template's
+//! vertices, as its disk shows a left one).
 
 use crate::entries::Entry;
 use crate::group::Row;
@@ -66,10 +67,12 @@ pub fn group_map(maps: &[Vec<f64>]) -> Result<GroupMap> {
     })
 }
 
-/// For each hemisphere whose good rows have a `space-<template>` sulcal depth: its mean and
-/// standard deviation written as `group/hemi-<L|R>_space-<template>_desc-<mean|sd>_sulc.shape.gii`
-/// in `output_dir`, and a figure of them on the template's disk
-/// (`group/space-<template>_sulc.png`). Returns the files written, the figure last.
+/// For each hemisphere and each measure its good rows have on the template
+/// (`…_space-<template>_<measure>.shape.gii`: the sulcal depth and the config's `measures`):
+/// its mean and standard deviation written as
+/// `group/hemi-<L|R>_space-<template>_desc-<mean|sd>_<measure>.shape.gii` in `output_dir`, and a
+/// figure of the sulcal depth's on the template's disk (`group/space-<template>_sulc.png`).
+/// Returns the files written, the figure last.
 pub fn write_group_maps(
     entries: &[Entry],
     rows: &[Row],
@@ -79,63 +82,49 @@ pub fn write_group_maps(
     let mut panels = Vec::new();
     let mut disk = None;
     for (hemi, side) in [("lh", "L"), ("rh", "R")] {
-        let mut space = None;
-        let mut maps = Vec::new();
+        // Each measure's files, in the order of the first good entry's outputs.
+        let mut measures: Vec<(String, String, Vec<&str>)> = Vec::new();
         for (entry, row) in entries.iter().zip(rows) {
             if entry.hemi != hemi || row.status != "ok" {
                 continue;
             }
-            let Some((path, name)) = entry
-                .outputs
+            for output in &entry.outputs {
+                let Some((space, measure)) = on_template(output) else {
+                    continue;
+                };
+                if disk.is_none() {
+                    disk = entry
+                        .config
+                        .as_deref()
+                        .map(template_disk)
+                        .transpose()?
+                        .flatten();
+                }
+                match measures.iter_mut().find(|(_, m, _)| *m == measure) {
+                    Some((_, _, paths)) => paths.push(output),
+                    None => measures.push((space, measure, vec![output])),
+                }
+            }
+        }
+        for (space, measure, paths) in measures {
+            let maps = paths
                 .iter()
-                .find_map(|o| space_of(o).map(|s| (o, s)))
-            else {
-                continue;
-            };
-            space.get_or_insert(name);
-            if disk.is_none() {
-                disk = entry
-                    .config
-                    .as_deref()
-                    .map(template_disk)
-                    .transpose()?
-                    .flatten();
+                .map(|path| {
+                    let arrays = bhf_io::read_vertex_data(Path::new(path))?;
+                    Ok(arrays
+                        .into_iter()
+                        .next()
+                        .map(|a| a.values)
+                        .unwrap_or_default())
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let group = group_map(&maps)?;
+            if let (Some(disk), "sulc") = (&disk, measure.as_str()) {
+                panels.push(hemisphere_panels(disk, side, &group));
             }
-            let arrays = bhf_io::read_vertex_data(Path::new(path))?;
-            maps.push(
-                arrays
-                    .into_iter()
-                    .next()
-                    .map(|a| a.values)
-                    .unwrap_or_default(),
-            );
-        }
-        let Some(space) = space else {
-            continue;
-        };
-        let group = group_map(&maps)?;
-        if let Some(disk) = &disk {
-            panels.push(hemisphere_panels(disk, side, &group));
-        }
-        // A cohort's disks all show a left hemisphere (a right one is mirrored onto the left
-        // template's targets, as FreeSurfer's xhemi does): both hemispheres' maps are on the
-        // left template's vertices.
-        let meta = [("AnatomicalStructurePrimary", "CortexLeft")];
-        for (desc, values) in [("mean", group.mean), ("sd", group.sd)] {
-            let path = output_dir.join("group").join(format!(
-                "hemi-{side}_space-{space}_desc-{desc}_sulc.shape.gii"
-            ));
-            if let Some(parent) = path.parent() {
-                std::fs::create_dir_all(parent)?;
-            }
-            let n = values.len();
-            bhf_io::write_gifti_data_with_metadata(
-                &path,
-                &[bhf_io::DataArray::new(format!("sulc_{desc}"), 1, values)],
-                n,
-                &meta,
-            )?;
-            written.push(path);
+            written.extend(write_mean_and_sd(
+                output_dir, side, &space, &measure, group,
+            )?);
         }
     }
     if let Some(space) = disk
@@ -147,6 +136,43 @@ pub fn write_group_maps(
             .join("group")
             .join(format!("space-{space}_sulc.png"));
         bhf_io::write_atomic(&path, &vstack(&panels, 12, WHITE).to_png())?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// `group`'s mean and deviation of `measure` as
+/// `group/hemi-<side>_space-<space>_desc-<mean|sd>_<measure>.shape.gii` in `output_dir`.
+fn write_mean_and_sd(
+    output_dir: &Path,
+    side: &str,
+    space: &str,
+    measure: &str,
+    group: GroupMap,
+) -> Result<Vec<PathBuf>> {
+    // A cohort's disks all show a left hemisphere (a right one is mirrored onto the left
+    // template's targets, as FreeSurfer's xhemi does): both hemispheres' maps are on the left
+    // template's vertices.
+    let meta = [("AnatomicalStructurePrimary", "CortexLeft")];
+    let mut written = Vec::new();
+    for (desc, values) in [("mean", group.mean), ("sd", group.sd)] {
+        let path = output_dir.join("group").join(format!(
+            "hemi-{side}_space-{space}_desc-{desc}_{measure}.shape.gii"
+        ));
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent)?;
+        }
+        let n = values.len();
+        bhf_io::write_gifti_data_with_metadata(
+            &path,
+            &[bhf_io::DataArray::new(
+                format!("{measure}_{desc}"),
+                1,
+                values,
+            )],
+            n,
+            &meta,
+        )?;
         written.push(path);
     }
     Ok(written)
@@ -218,12 +244,15 @@ fn hemisphere_panels(disk: &TemplateDisk, side: &str, group: &GroupMap) -> Image
     )
 }
 
-/// The template's name in an output named `…_space-<template>_sulc.shape.gii`.
-fn space_of(output: &str) -> Option<String> {
+/// The template's name and the measure in an output named
+/// `…_space-<template>_<measure>.shape.gii`.
+fn on_template(output: &str) -> Option<(String, String)> {
     let name = Path::new(output).file_name()?.to_str()?;
-    let stem = name.strip_suffix("_sulc.shape.gii")?;
-    let space = stem.rsplit("_space-").next()?;
-    (space != stem && !space.contains('_')).then(|| space.to_string())
+    let stem = name.strip_suffix(".shape.gii")?;
+    let (_, tail) = stem.rsplit_once("_space-")?;
+    let (space, measure) = tail.split_once('_')?;
+    let word = |w: &str| !w.is_empty() && w.chars().all(|c| c.is_ascii_alphanumeric());
+    (word(space) && word(measure)).then(|| (space.to_string(), measure.to_string()))
 }
 
 #[cfg(test)]
@@ -251,11 +280,23 @@ mod tests {
     }
 
     #[test]
-    fn the_template_is_read_from_the_file_name() {
+    fn the_template_and_the_measure_are_read_from_the_file_name() {
+        let named = |space: &str, measure: &str| Some((space.to_string(), measure.to_string()));
         assert_eq!(
-            space_of("/o/sub-01/anat/sub-01_hemi-L_space-fsaverage5_sulc.shape.gii").as_deref(),
-            Some("fsaverage5")
+            on_template("/o/sub-01/anat/sub-01_hemi-L_space-fsaverage5_sulc.shape.gii"),
+            named("fsaverage5", "sulc")
         );
-        assert_eq!(space_of("/o/sub-01_hemi-L_space-disk_flat.surf.gii"), None);
+        assert_eq!(
+            on_template("/o/sub-01/anat/sub-01_hemi-R_space-fsaverage5_thickness.shape.gii"),
+            named("fsaverage5", "thickness")
+        );
+        assert_eq!(
+            on_template("/o/sub-01_hemi-L_space-disk_flat.surf.gii"),
+            None
+        );
+        assert_eq!(
+            on_template("/o/sub-01_hemi-L_desc-cortex_mask.shape.gii"),
+            None
+        );
     }
 }

@@ -2,7 +2,7 @@
 //! subject folder or an HCP-style GIFTI set.
 
 use crate::inputs::shown;
-use crate::job::{CortexJob, Hemi, MedialWall, Subject};
+use crate::job::{CortexJob, Hemi, Measures, MedialWall, Subject};
 use anyhow::{bail, Result};
 use std::path::{Path, PathBuf};
 
@@ -17,6 +17,8 @@ pub struct Files {
     pub sulc: Option<PathBuf>,
     pub medial_wall: MedialWall,
     pub hemi: Option<Hemi>,
+    /// The config's `measures`, each with its file, in the order they are read.
+    pub measures: Vec<(String, PathBuf)>,
 }
 
 /// The files of `job`: from its `subject`, or its single-file keys (not both).
@@ -44,6 +46,13 @@ pub fn files(job: &CortexJob) -> Result<Files> {
             }
         }
         files.hemi = files.hemi.or(job.hemi);
+        files.measures = match (&job.measures, &subject.freesurfer, files.hemi) {
+            (Measures::InFolder(names), Some(dir), Some(hemi)) => names
+                .iter()
+                .map(|name| Ok((name.clone(), in_folder(dir, hemi, name)?)))
+                .collect::<Result<_>>()?,
+            (measures, _, _) => by_file(measures)?,
+        };
         return Ok(files);
     }
     let need = |key: &str, value: &Option<PathBuf>| -> Result<PathBuf> {
@@ -62,7 +71,32 @@ pub fn files(job: &CortexJob) -> Result<Files> {
             .clone()
             .ok_or_else(|| anyhow::anyhow!("the config needs `medial_wall` (or a `subject`)"))?,
         hemi: job.hemi,
+        measures: by_file(&job.measures)?,
     })
+}
+
+/// The measures given as files by name (none given is none).
+fn by_file(measures: &Measures) -> Result<Vec<(String, PathBuf)>> {
+    match measures {
+        Measures::Files(files) => Ok(files.clone().into_iter().collect()),
+        Measures::InFolder(names) if names.is_empty() => Ok(Vec::new()),
+        Measures::InFolder(names) => bail!(
+            "measures = {names:?} names files of a FreeSurfer `subject` folder; without one, give each file by name: measures = {{ {} = FILE }}",
+            names[0]
+        ),
+    }
+}
+
+/// `surf/<hemi>.<name>` of the FreeSurfer subject folder `dir`, which must be there.
+fn in_folder(dir: &Path, hemi: Hemi, name: &str) -> Result<PathBuf> {
+    let path = dir.join("surf").join(format!("{}.{name}", hemi.name()));
+    if !path.is_file() {
+        bail!(
+            "{}: missing (the config's `measures` names `{name}`)",
+            shown(&path)
+        );
+    }
+    Ok(path)
 }
 
 fn of_subject(subject: &Subject) -> Result<Files> {
@@ -83,6 +117,7 @@ fn of_subject(subject: &Subject) -> Result<Files> {
                     sulc: Some(g.sulc.clone()),
                     medial_wall: MedialWall::Mask(g.medial_wall.clone()),
                     hemi: None,
+                    measures: Vec::new(),
                 })
             } else {
                 bail!("subject = {{ gifti = ... }} takes no `hemi`: give it as the job's `hemi`")
@@ -132,5 +167,6 @@ fn freesurfer(dir: &Path, hemi: Hemi) -> Result<Files> {
         },
         medial_wall,
         hemi: Some(hemi),
+        measures: Vec::new(),
     })
 }

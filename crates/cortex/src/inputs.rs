@@ -32,6 +32,8 @@ pub struct Inputs {
     /// Vertices of a cut patch's relaxation cuts given back to the cortex (see `cuts`).
     pub closed_cut_vertices: usize,
     pub sulc: Vec<f64>,
+    /// The config's `measures` by name, on the (subdivided) surface's vertices.
+    pub measures: Vec<(String, Vec<f64>)>,
     /// The landmark curves, in order.
     pub curves: Vec<InputCurve>,
     /// The vertices sent to the disk's centre and onto its positive real axis (a landmark
@@ -131,7 +133,8 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
     let hashed = std::iter::once(&files.white)
         .chain(others.iter().filter_map(|p| p.as_ref()))
         .chain([wall_path])
-        .chain(files.sulc.as_ref());
+        .chain(files.sulc.as_ref())
+        .chain(files.measures.iter().map(|(_, p)| p));
     for path in hashed {
         read_bytes(path, &mut digest)?;
     }
@@ -217,6 +220,11 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
             shown(dir)
         );
     }
+    let measures = files
+        .measures
+        .iter()
+        .map(|(name, path)| Ok((name.clone(), with_count(path, first_array(path)?, count)?)))
+        .collect::<Result<Vec<_>>>()?;
     let (curves, anchors, template) =
         curves(job, files.hemi, sphere.as_deref(), count, &mut digest)?;
     let input_triangles = white.triangles;
@@ -249,6 +257,10 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
             )
         },
     );
+    let measures = measures
+        .into_iter()
+        .map(|(name, values)| (name, subdivision.values(values)))
+        .collect();
     Ok(Inputs {
         input_triangles: if job.mirror {
             reversed(input_triangles)
@@ -262,6 +274,7 @@ pub fn read_inputs(job: &CortexJob, config: &[u8]) -> Result<Inputs> {
         medial_wall,
         closed_cut_vertices,
         sulc,
+        measures,
         curves,
         anchors,
         template,

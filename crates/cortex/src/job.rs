@@ -33,6 +33,11 @@ pub struct CortexJob {
     pub medial_wall: Option<MedialWall>,
     /// Per-vertex sulcal depth (GIFTI shape or FreeSurfer sulc): deep is large.
     pub sulc: Option<PathBuf>,
+    /// More per-vertex data sampled at the template's vertices beside the sulcal depth, when
+    /// the shared targets carry a template disk: files by name (`{ thickness = FILE }`), or
+    /// names of a FreeSurfer `subject`'s `surf/?h.<name>` files (`["curv", "thickness"]`).
+    #[serde(default)]
+    pub measures: Measures,
     /// Which hemisphere (`lh` or `rh`): picks a landmark set's end points; given by a
     /// FreeSurfer `subject` too.
     pub hemi: Option<Hemi>,
@@ -67,6 +72,30 @@ pub struct CortexJob {
     /// The BHF inpainting of the bands between the local solutions and the flattening.
     #[serde(default)]
     pub bands: BandOptions,
+}
+
+/// Per-vertex data files by name, or names found in a FreeSurfer subject folder.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum Measures {
+    InFolder(Vec<String>),
+    Files(std::collections::BTreeMap<String, PathBuf>),
+}
+
+impl Default for Measures {
+    fn default() -> Self {
+        Self::InFolder(Vec::new())
+    }
+}
+
+impl Measures {
+    /// The measures' names, in the order their files are read.
+    pub fn names(&self) -> Vec<String> {
+        match self {
+            Self::InFolder(names) => names.clone(),
+            Self::Files(files) => files.keys().cloned().collect(),
+        }
+    }
 }
 
 /// A subject's files, found by convention.
@@ -322,6 +351,28 @@ impl CortexJob {
         }
         if let Some(c) = self.curves.iter().find(|c| c.name.trim().is_empty()) {
             return Err(format!("curves: a curve has an empty name ({:?})", c.name));
+        }
+        let names = self.measures.names();
+        if let Some(name) = names
+            .iter()
+            .find(|n| n.is_empty() || !n.chars().all(|c| c.is_ascii_alphanumeric()))
+        {
+            return Err(format!(
+                "measures: a name is a BIDS suffix, letters and digits only (`thickness`), got {name:?}"
+            ));
+        }
+        if names.iter().any(|n| n == "sulc") {
+            return Err(
+                "measures: `sulc` is sampled at the template's vertices already; name other data"
+                    .into(),
+            );
+        }
+        if let Some((_, name)) = names
+            .iter()
+            .enumerate()
+            .find(|(k, n)| names[..*k].contains(n))
+        {
+            return Err(format!("measures: {name:?} is named twice"));
         }
         if let Some(label) = &self.participant {
             if label.is_empty() || !label.chars().all(|c| c.is_ascii_alphanumeric()) {

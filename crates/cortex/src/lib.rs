@@ -43,7 +43,7 @@ pub use files::{files, Files};
 pub use inputs::{read_inputs, CurveInput, InputCurve, InputFile, Inputs};
 pub use job::{
     BandOptions, CortexJob, CurveSource, CurveSpec, CurveTarget, Flatmap, GiftiSubject, Hemi,
-    MedialWall, Mode, Subject, SurfaceKind,
+    Measures, MedialWall, Mode, Subject, SurfaceKind,
 };
 pub use landmark_set::{read_landmark_set, LandmarkSet, NamedCurve};
 pub use outputs::{output_files, output_name, output_paths, write_outputs, OUTPUTS};

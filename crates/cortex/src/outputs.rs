@@ -7,7 +7,7 @@ use crate::inputs::shown;
 use crate::job::Hemi;
 use crate::prepare::Prepared;
 use crate::qa::{flat_figure, qa_figure};
-use crate::resample::{resample, DiskMap};
+use crate::resample::{resample_each, DiskMap};
 use crate::targets::{seen_as, TemplateDisk};
 use anyhow::{Context, Result};
 use bhf_io::{DataArray, MeshData, OutputSet, StringArray};
@@ -64,28 +64,34 @@ pub fn output_name(file: &str, participant: Option<&str>, hemi: Option<Hemi>) ->
 }
 
 /// The files a job writes: [`OUTPUTS`], and with a template disk of shared targets named
-/// `space`, the sulcal depth at the template's vertices (`space-<space>_sulc.shape.gii`),
-/// before the summary.
-pub fn output_files(space: Option<&str>) -> Vec<String> {
+/// `space`, the sulcal depth and each of `measures` at the template's vertices
+/// (`space-<space>_sulc.shape.gii`, `space-<space>_<measure>.shape.gii`), before the summary.
+pub fn output_files(space: Option<&str>, measures: &[String]) -> Vec<String> {
     let mut files: Vec<String> = OUTPUTS.iter().map(|f| f.to_string()).collect();
     if let Some(space) = space {
-        files.insert(files.len() - 1, template_sulc_file(space));
+        let summary = files.pop().expect("the summary is an output");
+        files.extend(
+            std::iter::once("sulc")
+                .chain(measures.iter().map(String::as_str))
+                .map(|name| format!("space-{space}_{name}.shape.gii")),
+        );
+        files.push(summary);
     }
     files
-}
-
-fn template_sulc_file(space: &str) -> String {
-    format!("space-{space}_sulc.shape.gii")
 }
 
 /// The final paths of the outputs of `prepared` in `dir`, in the order of [`output_files`]
 /// (the summary last).
 pub fn output_paths(dir: &Path, prepared: &Prepared) -> Vec<PathBuf> {
     let participant = prepared.provenance.participant.as_deref();
-    output_files(prepared.template.as_ref().map(|t| t.space.as_str()))
-        .iter()
-        .map(|f| dir.join(output_name(f, participant, prepared.hemi)))
-        .collect()
+    let measures: Vec<String> = prepared.measures.iter().map(|(n, _)| n.clone()).collect();
+    output_files(
+        prepared.template.as_ref().map(|t| t.space.as_str()),
+        &measures,
+    )
+    .iter()
+    .map(|f| dir.join(output_name(f, participant, prepared.hemi)))
+    .collect()
 }
 
 /// Stages every output but the summary for `dir` in `outputs`; returns the final paths of all
@@ -111,10 +117,9 @@ pub fn write_outputs(
         curve_labels: put(10)?,
         flat_png: put(11)?,
         qa_png: put(12)?,
-        template_sulc: match prepared.template {
-            Some(_) => Some(put(13)?),
-            None => None,
-        },
+        template_maps: (13..finals.len() - 1)
+            .map(&mut put)
+            .collect::<Result<_, _>>()?,
     };
     let map = &outcome.map;
     let d = differentials(mesh, map);
@@ -134,9 +139,11 @@ pub fn write_outputs(
             );
             meshes?;
             figure?;
-            match (&paths.template_sulc, &prepared.template) {
-                (Some(path), Some(template)) => write_template_sulc(path, prepared, map, template),
-                _ => Ok(()),
+            match &prepared.template {
+                Some(template) => {
+                    write_template_maps(&paths.template_maps, prepared, map, template)
+                }
+                None => Ok(()),
             }
         },
         || -> Result<()> {
@@ -170,8 +177,8 @@ struct Staged {
     curve_labels: PathBuf,
     flat_png: PathBuf,
     qa_png: PathBuf,
-    /// With a template disk: the sulcal depth at the template's vertices.
-    template_sulc: Option<PathBuf>,
+    /// With a template disk: the sulcal depth and each measure at the template's vertices.
+    template_maps: Vec<PathBuf>,
 }
 
 /// The VTK and GIFTI files of the map and its curves.
@@ -443,13 +450,14 @@ fn write_label_file(
     Ok(())
 }
 
-/// The sulcal depth at the template's vertices (NaN off the template's disk, on its medial
-/// wall), each taken where the template vertex's disk position falls in this map's
-/// triangles: FreeSurfer users know this as resampling to the template through `sphere.reg`,
-/// here through the landmark-consistent disk. The template's hemisphere is the one this disk
-/// shows (a mirrored right one shows a left one).
-fn write_template_sulc(
-    path: &Path,
+/// The sulcal depth and each measure at the template's vertices, one file each in `paths`
+/// (NaN off the template's disk, on its medial wall), each value taken where the template
+/// vertex's disk position falls in this map's triangles: FreeSurfer users know this as
+/// resampling to the template through `sphere.reg`, here through the landmark-consistent
+/// disk. The template's hemisphere is the one this disk shows (a mirrored right one shows a
+/// left one).
+fn write_template_maps(
+    paths: &[PathBuf],
     prepared: &Prepared,
     map: &[C64],
     template: &TemplateDisk,
@@ -466,23 +474,38 @@ fn write_template_sulc(
         surface_vertex: template.surface_vertex.clone(),
         surface_vertices: template.surface_vertices,
     };
-    let mut sulc = vec![f64::NAN; prepared.surface_vertices];
-    for (&v, &d) in prepared.original.iter().zip(&prepared.sulc) {
-        sulc[v] = d;
-    }
-    let sampled = resample(&from, &to, &sulc)?;
     let side = seen_as(prepared.hemi, prepared.mirror);
     let meta: Vec<(&str, &str)> = side
         .map(|h| ("AnatomicalStructurePrimary", structure_name(h)))
         .into_iter()
         .collect();
-    bhf_io::write_gifti_data_with_metadata(
-        path,
-        &[DataArray::new("sulc", 1, sampled.values)],
-        template.surface_vertices,
-        &meta,
-    )?;
-    Ok(())
+    let measures: Vec<(&str, &Vec<f64>)> = std::iter::once(("sulc", &prepared.sulc))
+        .chain(prepared.measures.iter().map(|(n, v)| (n.as_str(), v)))
+        .collect();
+    let on_surface: Vec<Vec<f64>> = measures
+        .iter()
+        .map(|(_, on_patch)| {
+            let mut values = vec![f64::NAN; prepared.surface_vertices];
+            for (&v, &x) in prepared.original.iter().zip(*on_patch) {
+                values[v] = x;
+            }
+            values
+        })
+        .collect();
+    let data: Vec<&[f64]> = on_surface.iter().map(Vec::as_slice).collect();
+    let sampled = resample_each(&from, &to, &data)?;
+    paths
+        .par_iter()
+        .zip(measures.par_iter().zip(sampled))
+        .try_for_each(|(path, ((name, _), sampled))| -> Result<()> {
+            bhf_io::write_gifti_data_with_metadata(
+                path,
+                &[DataArray::new(*name, 1, sampled.values)],
+                template.surface_vertices,
+                &meta,
+            )?;
+            Ok(())
+        })
 }
 
 fn structure_name(hemi: Hemi) -> &'static str {

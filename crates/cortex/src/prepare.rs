@@ -54,6 +54,8 @@ pub struct Prepared {
     pub uv: Vec<[f64; 2]>,
     pub flattening: FlatteningReport,
     pub sulc: Vec<f64>,
+    /// The config's `measures` by name, on the patch vertices.
+    pub measures: Vec<(String, Vec<f64>)>,
     pub curves: Vec<PlannedCurve>,
     pub plan: Plan,
     pub options: InpaintOptions,
@@ -402,6 +404,14 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
             respaced_boundary_vertices: flat.repair.respaced_boundary_vertices,
         },
         sulc,
+        measures: inputs
+            .measures
+            .iter()
+            .map(|(name, values)| {
+                let on_patch = patch.original.iter().map(|&v| values[v]).collect();
+                (name.clone(), on_patch)
+            })
+            .collect(),
         curves: planned,
         plan: split,
         options: job.bands.inpaint_options(),

@@ -125,13 +125,61 @@ pub struct Resampling {
 
 /// `data` (one value per source surface vertex) carried to every target surface vertex.
 pub fn resample(from: &DiskMap, to: &DiskMap, data: &[f64]) -> Result<Resampling> {
-    if data.len() != from.surface_vertices {
+    let mut one = resample_each(from, to, &[data])?;
+    Ok(one.pop().expect("one resampling per array"))
+}
+
+/// Each array of `data` (one value per source surface vertex) carried to every target
+/// surface vertex; the target's positions are located in the source's triangles once.
+pub fn resample_each(from: &DiskMap, to: &DiskMap, data: &[&[f64]]) -> Result<Vec<Resampling>> {
+    if let Some(bad) = data.iter().find(|d| d.len() != from.surface_vertices) {
         bail!(
             "the data has {} values, but the source surface has {} vertices",
-            data.len(),
+            bad.len(),
             from.surface_vertices
         );
     }
+    let samples = located(from, to);
+    let fallbacks = samples
+        .iter()
+        .filter(|s| matches!(s, Sample::Nearest(_)))
+        .count();
+    Ok(data
+        .iter()
+        .map(|data| {
+            let value = |v: usize| data[from.surface_vertex[v]];
+            let mut values = vec![f64::NAN; to.surface_vertices];
+            for (&i, sample) in to.surface_vertex.iter().zip(&samples) {
+                values[i] = match *sample {
+                    Sample::Inside(f, w) => (0..3).map(|k| w[k] * value(f[k])).sum(),
+                    Sample::Nearest(v) => value(v),
+                };
+            }
+            Resampling {
+                medial_wall_vertices: to.surface_vertices - to.surface_vertex.len(),
+                not_a_number_vertices: to
+                    .surface_vertex
+                    .iter()
+                    .filter(|&&v| values[v].is_nan())
+                    .count(),
+                vertices: to.surface_vertices,
+                nearest_vertex_fallbacks: fallbacks,
+                values,
+            }
+        })
+        .collect())
+}
+
+/// Where a target disk position falls in the source disk.
+enum Sample {
+    /// In the source triangle with these vertices, at these barycentric coordinates.
+    Inside([usize; 3], [f64; 3]),
+    /// Outside every source triangle (on the circle's edge): the nearest source vertex.
+    Nearest(usize),
+}
+
+/// Each of `to`'s disk positions located in `from`'s triangles.
+fn located(from: &DiskMap, to: &DiskMap) -> Vec<Sample> {
     let triangles: RTree<GeomWithData<Rectangle<[f64; 2]>, usize>> = RTree::bulk_load(
         from.faces
             .iter()
@@ -151,35 +199,22 @@ pub fn resample(from: &DiskMap, to: &DiskMap, data: &[f64]) -> Result<Resampling
             .map(|(v, z)| GeomWithData::new([z.re, z.im], v))
             .collect(),
     );
-    let value = |v: usize| data[from.surface_vertex[v]];
-    let mut values = vec![f64::NAN; to.surface_vertices];
-    let mut fallbacks = 0;
-    for (i, &z) in to.uv.iter().enumerate() {
-        let q = [z.re, z.im];
-        let inside = triangles
-            .locate_in_envelope_intersecting(AABB::from_point(q))
-            .find_map(|t| {
-                let f = from.faces[t.data];
-                let w = barycentric(f.map(|v| from.uv[v]), z)?;
-                Some((0..3).map(|k| w[k] * value(f[k])).sum::<f64>())
-            });
-        values[to.surface_vertex[i]] = inside.unwrap_or_else(|| {
-            fallbacks += 1;
-            let nearest = points.nearest_neighbor(q).expect("the source has vertices");
-            value(nearest.data)
-        });
-    }
-    Ok(Resampling {
-        medial_wall_vertices: to.surface_vertices - to.surface_vertex.len(),
-        not_a_number_vertices: to
-            .surface_vertex
-            .iter()
-            .filter(|&&v| values[v].is_nan())
-            .count(),
-        vertices: to.surface_vertices,
-        nearest_vertex_fallbacks: fallbacks,
-        values,
-    })
+    to.uv
+        .iter()
+        .map(|&z| {
+            let q = [z.re, z.im];
+            triangles
+                .locate_in_envelope_intersecting(AABB::from_point(q))
+                .find_map(|t| {
+                    let f = from.faces[t.data];
+                    barycentric(f.map(|v| from.uv[v]), z).map(|w| Sample::Inside(f, w))
+                })
+                .unwrap_or_else(|| {
+                    let nearest = points.nearest_neighbor(q).expect("the source has vertices");
+                    Sample::Nearest(nearest.data)
+                })
+        })
+        .collect()
 }
 
 /// Barycentric coordinates of `z` in the triangle `t`, if it lies inside (or on an edge).
