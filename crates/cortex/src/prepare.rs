@@ -130,6 +130,8 @@ pub struct FlatteningReport {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BalanceFigures {
     pub rounds: usize,
+    /// Rounds taken after those and undone, their map beyond repair.
+    pub rounds_undone: usize,
     pub folded_after_rounds: usize,
     pub rebuild_abs_mu: Option<f64>,
     pub mended_faces: usize,
@@ -139,6 +141,7 @@ impl From<BalanceReport> for BalanceFigures {
     fn from(r: BalanceReport) -> Self {
         Self {
             rounds: r.rounds,
+            rounds_undone: r.rounds_undone,
             folded_after_rounds: r.folded_after_rounds,
             rebuild_abs_mu: r.rebuild_abs_mu,
             mended_faces: r.mended_faces,
@@ -265,6 +268,12 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
                 balanced.report.rounds,
                 balanced.report.mended_faces
             );
+            if balanced.report.rounds_undone > 0 {
+                tracing::warn!(
+                    "the balancing's last {} rounds were undone: their map could not be repaired (summary: flattening.repair.balance)",
+                    balanced.report.rounds_undone
+                );
+            }
             clock.lap("balance");
             Some(balanced.report.into())
         }

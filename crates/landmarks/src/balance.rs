@@ -52,6 +52,8 @@ const SETTLED: f64 = 1e-2;
 /// Faces below this fraction of their share of the disk take the surface's cotangents in
 /// their stretch term (their own would be those of a nearly flat triangle).
 const MIN_AREA_FRACTION: f64 = 1e-3;
+/// Rounds undone at a time when a round's map cannot be repaired.
+const FALLBACK_STEP: usize = 2;
 /// The caps tried in turn on the rebuilt map's `|μ|`. The first is the landmark matching's
 /// own, which leaves a face that anisotropic a little headroom of its own to move a curve by
 /// the rim (a lower cap leaves the areas less even).
@@ -68,8 +70,10 @@ pub struct Balanced {
 /// What [`balance_areas`] did, for the summary.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BalanceReport {
-    /// Rounds taken (each one sparse solve).
+    /// Rounds whose map was kept (each one sparse solve).
     pub rounds: usize,
+    /// Rounds taken after those and undone: their map could not be repaired.
+    pub rounds_undone: usize,
     /// Faces folded after the rounds.
     pub folded_after_rounds: usize,
     /// The `|μ|` cap of the rebuild that was kept, if the rounds left a face above the first
@@ -81,20 +85,63 @@ pub struct BalanceReport {
 
 /// Balances `uv` (`V`, a one-to-one map of `mesh` onto the unit disk with its one boundary
 /// loop on the circle) as the module doc says. The result is one-to-one, on the disk, no face
-/// above the flattening's `|μ|` cap or nearly degenerate.
-/// Errors: a singular system, faces that no rebuild and mend can repair.
+/// above the flattening's `|μ|` cap or nearly degenerate. When no rebuild and mend repairs the
+/// last round's map, the map of [`FALLBACK_STEP`] rounds earlier is tried, and so on down to
+/// one round (a real subject's rounds can crush a sliver past repair in their last steps).
+/// Errors: a singular system, faces that no rebuild and mend can repair after any round.
 pub fn balance_areas(mesh: &TriMesh, uv: &[C64]) -> Result<Balanced, LandmarkError> {
+    let on_boundary = mesh.topology().boundary_vertex_mask();
+    let history = balancing_rounds(mesh, uv)?;
+    latest_repairable(
+        &history,
+        |f| repaired(mesh, f, &on_boundary),
+        |f| map_quality(mesh, f).flipped_faces,
+    )
+}
+
+/// The repaired map of the last round of `history` (the maps after 0, 1, … rounds) that
+/// `repair` repairs, trying every [`FALLBACK_STEP`]-th round back from the last down to the
+/// first; `folded` counts a map's folded faces for the report.
+fn latest_repairable(
+    history: &[Vec<C64>],
+    repair: impl Fn(&[C64]) -> Result<(Vec<C64>, Option<f64>, usize), LandmarkError>,
+    folded: impl Fn(&[C64]) -> usize,
+) -> Result<Balanced, LandmarkError> {
+    let taken = history.len() - 1;
+    let mut failure = None;
+    for kept in (taken.min(1)..=taken).rev().step_by(FALLBACK_STEP) {
+        let f = &history[kept];
+        match repair(f) {
+            Ok((uv, rebuild_abs_mu, mended_faces)) => {
+                let report = BalanceReport {
+                    rounds: kept,
+                    rounds_undone: taken - kept,
+                    folded_after_rounds: folded(f),
+                    rebuild_abs_mu,
+                    mended_faces,
+                };
+                return Ok(Balanced { uv, report });
+            }
+            Err(e) => failure = Some(e),
+        }
+    }
+    Err(failure.expect("at least one round's map is tried"))
+}
+
+/// The maps after 0, 1, … rounds (the first `uv` itself), up to [`BALANCE_ROUNDS`] or the
+/// round before one that folds or diverges.
+fn balancing_rounds(mesh: &TriMesh, uv: &[C64]) -> Result<Vec<Vec<C64>>, LandmarkError> {
     let topology = mesh.topology();
     let on_boundary = topology.boundary_vertex_mask();
     let boundary = &topology.boundary_loops()[0];
     let total: f64 = mesh.face_areas().iter().sum();
     let surface = half_edge_cotangents(mesh);
     let flip_limit = ((FLIP_LIMIT * mesh.num_faces() as f64) as usize).max(MIN_FLIP_LIMIT);
-    let mut f = uv.to_vec();
-    let mut last = map_quality(mesh, &f).mean_abs_log_area_ratio;
+    let mut history = vec![uv.to_vec()];
+    let mut last = map_quality(mesh, uv).mean_abs_log_area_ratio;
     let mut factored: Option<DirichletSolver> = None;
-    let mut rounds = 0;
-    while rounds < BALANCE_ROUNDS {
+    while history.len() <= BALANCE_ROUNDS {
+        let f = history.last().expect("the start is kept");
         // Each face's share of the map's area (the inscribed polygon's, a little under π).
         let image: f64 = mesh
             .faces()
@@ -106,7 +153,7 @@ pub fn balance_areas(mesh: &TriMesh, uv: &[C64]) -> Result<Balanced, LandmarkErr
             .iter()
             .map(|a| image * a / total)
             .collect();
-        let weighted = round_weights(mesh, &f, &surface, &shares);
+        let weighted = round_weights(mesh, f, &surface, &shares);
         let mut next = f.clone();
         respace_boundary(mesh, &mut next, boundary, &shares);
         let step = match factored.take() {
@@ -122,33 +169,28 @@ pub fn balance_areas(mesh: &TriMesh, uv: &[C64]) -> Result<Balanced, LandmarkErr
             break;
         }
         last = q.mean_abs_log_area_ratio;
-        f = next;
-        rounds += 1;
+        history.push(next);
     }
-    drop(factored);
-    let folded_after_rounds = map_quality(mesh, &f).flipped_faces;
-    let mut report = BalanceReport {
-        rounds,
-        folded_after_rounds,
-        rebuild_abs_mu: None,
-        mended_faces: 0,
-    };
-    let anisotropy = map_quality(mesh, &f).max_abs_mu;
-    if anisotropy <= REBUILD_ABS_MU[0] && crate::flatten::bad_faces(mesh, &f).is_empty() {
-        return Ok(Balanced { uv: f, report });
+    Ok(history)
+}
+
+/// `f` as it is if no face is above the first cap or bad; else rebuilt with its `|μ|` capped
+/// (each cap of [`REBUILD_ABS_MU`] in turn) and mended: the map, the cap used, the faces
+/// mended.
+fn repaired(
+    mesh: &TriMesh,
+    f: &[C64],
+    on_boundary: &[bool],
+) -> Result<(Vec<C64>, Option<f64>, usize), LandmarkError> {
+    let anisotropy = map_quality(mesh, f).max_abs_mu;
+    if anisotropy <= REBUILD_ABS_MU[0] && crate::flatten::bad_faces(mesh, f).is_empty() {
+        return Ok((f.to_vec(), None, 0));
     }
     let mut failure = None;
     for cap in REBUILD_ABS_MU {
-        let mut rebuilt = rebuilt_with_capped_mu(mesh, &f, &on_boundary, cap)?;
-        match mend_bad_faces(mesh, &mut rebuilt, &on_boundary) {
-            Ok(mended) => {
-                report.rebuild_abs_mu = Some(cap);
-                report.mended_faces = mended;
-                return Ok(Balanced {
-                    uv: rebuilt,
-                    report,
-                });
-            }
+        let mut rebuilt = rebuilt_with_capped_mu(mesh, f, on_boundary, cap)?;
+        match mend_bad_faces(mesh, &mut rebuilt, on_boundary) {
+            Ok(mended) => return Ok((rebuilt, Some(cap), mended)),
             Err(e) => failure = Some(e),
         }
     }
@@ -312,6 +354,33 @@ mod tests {
             }
         }
         TriMesh::new(points, faces).unwrap()
+    }
+
+    /// When the last rounds' maps cannot be repaired, the map of an earlier round is kept and
+    /// the rounds undone are reported; when none can, the repair's error is returned.
+    #[test]
+    fn a_map_beyond_repair_falls_back_to_an_earlier_round() {
+        // Seven rounds' maps, each one vertex at the round's number.
+        let history: Vec<Vec<C64>> = (0..8).map(|k| vec![C64::new(k as f64, 0.0)]).collect();
+        let repair_up_to = |last: f64| {
+            move |f: &[C64]| {
+                if f[0].re <= last {
+                    Ok((f.to_vec(), Some(0.9), 1))
+                } else {
+                    Err(LandmarkError::Triangulation("beyond repair".into()))
+                }
+            }
+        };
+        let kept = latest_repairable(&history, repair_up_to(4.0), |_| 0).unwrap();
+        // Rounds 7 and 5 fail, 3 is the first repaired on the way back.
+        assert_eq!(kept.uv, history[3]);
+        assert_eq!((kept.report.rounds, kept.report.rounds_undone), (3, 4));
+        let all = latest_repairable(&history, repair_up_to(7.0), |_| 0).unwrap();
+        assert_eq!((all.report.rounds, all.report.rounds_undone), (7, 0));
+        let none = latest_repairable(&history, repair_up_to(0.5), |_| 0);
+        assert!(matches!(none, Err(LandmarkError::Triangulation(_))));
+        let unbalanced = latest_repairable(&history[..1], repair_up_to(0.5), |_| 0).unwrap();
+        assert_eq!(unbalanced.report.rounds, 0);
     }
 
     /// The identity of a flat disk is conformal and keeps every face's share of the area: the
