@@ -3,6 +3,7 @@ with nibabel (run from the repository root):
 
     python3 tests/make_cohort.py SUBJECTS_DIR [--copies N]
 
+Each fsaverage5 hemisphere has its surf/?h.sulc, ?h.curv and ?h.thickness.
 sub-01: fsaverage5, both hemispheres; sub-02: both, white, pial and inflated moved by a smooth
 field of up to 0.3 mm; sub-03: the left one only, its vertices renumbered backwards; sub-04:
 both, its left white surface cut short (broken on purpose); sub-S1: a real individual on its
@@ -43,8 +44,9 @@ def hemisphere(folder, hemi, moved=lambda p: p, order=None):
             points = moved(points)
         faces = new_id[g.darrays[1].data]
         nib.freesurfer.write_geometry(str(folder / "surf" / f"{hemi}.{name}"), points, faces)
-    sulc = nib.load(DATA / f"sulc_{side}.gii.gz").darrays[0].data[order]
-    nib.freesurfer.write_morph_data(str(folder / "surf" / f"{hemi}.sulc"), sulc)
+    for source, name in [("sulc", "sulc"), ("curv", "curv"), ("thick", "thickness")]:
+        values = nib.load(DATA / f"{source}_{side}.gii.gz").darrays[0].data[order]
+        nib.freesurfer.write_morph_data(str(folder / "surf" / f"{hemi}.{name}"), values)
     thickness = nib.load(DATA / f"thick_{side}.gii.gz").darrays[0].data[order]
     cortex = np.flatnonzero(thickness != 0)
     lines = ["#!ascii label, from tests/make_cohort.py", str(len(cortex))]

@@ -1,7 +1,8 @@
 """Reads a cohort's maps on the template's vertices with nibabel (PyPI) and checks what they
 promise. Usage: template_space_check.py COHORT_OUTPUT_DIR VERTICES WALL_VERTICES
 
-Every participant's `*_space-<template>_sulc.shape.gii` holds one value per template vertex,
+Every participant's `*_space-<template>_<measure>.shape.gii` (the sulcal depth, and any
+`measures` the cohort's template names) holds one value per template vertex,
 NaN exactly on the template's medial wall, and says it lies on the left template
 (AnatomicalStructurePrimary CortexLeft: a right hemisphere is mirrored onto the left
 template's disk); the group level's mean and standard deviation of each hemisphere equal
@@ -32,17 +33,21 @@ def values(path, vertices, wall):
 def main():
     out, vertices, wall = Path(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
     for side in ["L", "R"]:
-        files = sorted(out.glob(f"sub-*/anat/sub-*_hemi-{side}_space-*_sulc.shape.gii"))
-        require(files, f"{out}: no hemi-{side} maps on the template")
-        maps = np.stack([values(f, vertices, wall) for f in files])
-        space = files[0].name.split("_space-")[1].split("_")[0]
-        group = {desc: nib.load(out / "group" / f"hemi-{side}_space-{space}_desc-{desc}_sulc.shape.gii").agg_data() for desc in ["mean", "sd"]}
-        cortex = ~np.isnan(maps[0])
-        scale = np.abs(maps[:, cortex]).max()
-        require(np.abs(group["mean"][cortex] - maps[:, cortex].mean(0)).max() <= 1e-6 * scale, f"hemi-{side}: the group mean is not the mean")
-        if len(files) > 1:
-            require(np.abs(group["sd"][cortex] - maps[:, cortex].std(0, ddof=1)).max() <= 1e-6 * scale, f"hemi-{side}: the group deviation is not the deviation")
-        print(f"hemi-{side}: {len(files)} maps on {space}, group mean and deviation checked")
+        files = sorted(out.glob(f"sub-*/anat/sub-*_hemi-{side}_space-*_*.shape.gii"))
+        by_measure = {}
+        for f in files:
+            space, measure = f.name.split("_space-")[1][: -len(".shape.gii")].split("_", 1)
+            by_measure.setdefault((space, measure), []).append(f)
+        require(("sulc" in {m for _, m in by_measure}), f"{out}: no hemi-{side} sulcal depth on the template")
+        for (space, measure), paths in sorted(by_measure.items()):
+            maps = np.stack([values(f, vertices, wall) for f in paths])
+            group = {desc: nib.load(out / "group" / f"hemi-{side}_space-{space}_desc-{desc}_{measure}.shape.gii").agg_data() for desc in ["mean", "sd"]}
+            cortex = ~np.isnan(maps[0])
+            scale = np.abs(maps[:, cortex]).max()
+            require(np.abs(group["mean"][cortex] - maps[:, cortex].mean(0)).max() <= 1e-6 * scale, f"hemi-{side} {measure}: the group mean is not the mean")
+            if len(paths) > 1:
+                require(np.abs(group["sd"][cortex] - maps[:, cortex].std(0, ddof=1)).max() <= 1e-6 * scale, f"hemi-{side} {measure}: the group deviation is not the deviation")
+            print(f"hemi-{side}: {len(paths)} {measure} maps on {space}, group mean and deviation checked")
 
 
 main()
