@@ -313,6 +313,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         &curves,
         &polylines,
         &inputs.curves,
+        job.flatmap,
     )?;
     let planned: Vec<PlannedCurve> = curves
         .iter()
@@ -653,6 +654,7 @@ fn align_to_shared(
     curves: &[Curve],
     polylines: &[Vec<C64>],
     inputs: &[InputCurve],
+    flatmap: Flatmap,
 ) -> Result<Option<AlignmentReport>> {
     if inputs.is_empty() || inputs.iter().any(|c| c.fractions.is_none()) {
         return Ok(None);
@@ -758,8 +760,14 @@ fn align_to_shared(
             // A helper, not a gate: the local matchings, in their larger regions, may still
             // close what the coarse one could not (a strongly bent curve sent to its chord).
             Err(err) => {
+                // Conformal disks of surfaces whose medial walls differ crowd the cortex into
+                // the middle differently (docs/method.md §7.3).
+                let other_disk = match flatmap {
+                    Flatmap::Conformal => " Or a medial wall unlike the template's: the area-balanced disk aligns such surfaces better (`flatmap = \"balanced\"` with balanced targets).",
+                    Flatmap::Balanced => "",
+                };
                 tracing::warn!(
-                    "the coarse matching of the whole disk cannot bring the curves to the shared targets ({err}; farthest after the alignment: {}): the local matchings start from the alignment. If they fail too: a wrong curve file, curves in another order than their targets', or a sphere not registered to the targets' template?",
+                    "the coarse matching of the whole disk cannot bring the curves to the shared targets ({err}; farthest after the alignment: {}): the local matchings start from the alignment. If they fail too: a wrong curve file, curves in another order than their targets', or a sphere not registered to the targets' template?{other_disk}",
                     named.join(", ")
                 );
                 Some(CoarseReport {
