@@ -133,6 +133,7 @@ fn a_cohort_runs_every_good_subject_and_names_the_broken_one() {
             "space-disk_flat.png",
             "qa.png",
             "space-fsaverage5_sulc.shape.gii",
+            "space-fsaverage5_white.surf.gii",
             "summary.json",
         ] {
             assert!(
@@ -202,6 +203,33 @@ fn a_cohort_runs_every_good_subject_and_names_the_broken_one() {
             "vertex {v}"
         );
     }
+    // sub-01's white surface on the template's vertices and triangles: its own, where the
+    // template has cortex.
+    let white_at_template = bhf_io::read_surface(
+        &out.join("sub-01/anat/sub-01_hemi-L_space-fsaverage5_white.surf.gii"),
+    )
+    .unwrap();
+    let own_white = bhf_io::read_surface(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/fsaverage5/white_left.gii.gz"
+    )))
+    .unwrap();
+    assert_eq!(white_at_template.points.len(), 10242);
+    let extent = own_white
+        .points
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    for &v in &cortex {
+        let (a, b) = (white_at_template.points[v], own_white.points[v]);
+        let d = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt();
+        assert!(d <= 1e-5 * extent, "vertex {v}: {a:?} vs {b:?}");
+    }
+    let kept: std::collections::HashSet<[usize; 3]> = own_white.triangles.iter().copied().collect();
+    assert!(
+        white_at_template.triangles.iter().all(|t| kept.contains(t)),
+        "the template's own triangles, oriented as they are"
+    );
     // The broken one wrote nothing but its record.
     let broken = out.join("sub-04/anat/sub-04_hemi-L_summary.json");
     assert!(!broken.exists());

@@ -4,7 +4,7 @@
 
 use crate::assemble::{Distortion, Outcome};
 use crate::inputs::shown;
-use crate::job::Hemi;
+use crate::job::{Hemi, SurfaceKind};
 use crate::prepare::Prepared;
 use crate::qa::{flat_figure, qa_figure};
 use crate::resample::{resample_each, DiskMap};
@@ -65,7 +65,9 @@ pub fn output_name(file: &str, participant: Option<&str>, hemi: Option<Hemi>) ->
 
 /// The files a job writes: [`OUTPUTS`], and with a template disk of shared targets named
 /// `space`, the sulcal depth and each of `measures` at the template's vertices
-/// (`space-<space>_sulc.shape.gii`, `space-<space>_<measure>.shape.gii`), before the summary.
+/// (`space-<space>_sulc.shape.gii`, `space-<space>_<measure>.shape.gii`) and the white surface
+/// on the template's vertices and triangles (`space-<space>_white.surf.gii`), before the
+/// summary.
 pub fn output_files(space: Option<&str>, measures: &[String]) -> Vec<String> {
     let mut files: Vec<String> = OUTPUTS.iter().map(|f| f.to_string()).collect();
     if let Some(space) = space {
@@ -75,6 +77,7 @@ pub fn output_files(space: Option<&str>, measures: &[String]) -> Vec<String> {
                 .chain(measures.iter().map(String::as_str))
                 .map(|name| format!("space-{space}_{name}.shape.gii")),
         );
+        files.push(format!("space-{space}_white.surf.gii"));
         files.push(summary);
     }
     files
@@ -117,9 +120,13 @@ pub fn write_outputs(
         curve_labels: put(10)?,
         flat_png: put(11)?,
         qa_png: put(12)?,
-        template_maps: (13..finals.len() - 1)
+        template_maps: (13..finals.len().max(15) - 2)
             .map(&mut put)
             .collect::<Result<_, _>>()?,
+        template_white: match prepared.template {
+            Some(_) => Some(put(finals.len() - 2)?),
+            None => None,
+        },
     };
     let map = &outcome.map;
     let d = differentials(mesh, map);
@@ -139,11 +146,11 @@ pub fn write_outputs(
             );
             meshes?;
             figure?;
-            match &prepared.template {
-                Some(template) => {
-                    write_template_maps(&paths.template_maps, prepared, map, template)
+            match (&prepared.template, &paths.template_white) {
+                (Some(template), Some(white)) => {
+                    write_template_maps(&paths.template_maps, white, prepared, map, template)
                 }
-                None => Ok(()),
+                _ => Ok(()),
             }
         },
         || -> Result<()> {
@@ -177,8 +184,10 @@ struct Staged {
     curve_labels: PathBuf,
     flat_png: PathBuf,
     qa_png: PathBuf,
-    /// With a template disk: the sulcal depth and each measure at the template's vertices.
+    /// With a template disk: the sulcal depth and each measure at the template's vertices…
     template_maps: Vec<PathBuf>,
+    /// … and the white surface on the template's vertices and triangles.
+    template_white: Option<PathBuf>,
 }
 
 /// The VTK and GIFTI files of the map and its curves.
@@ -458,6 +467,7 @@ fn write_label_file(
 /// left one).
 fn write_template_maps(
     paths: &[PathBuf],
+    white_path: &Path,
     prepared: &Prepared,
     map: &[C64],
     template: &TemplateDisk,
@@ -492,8 +502,30 @@ fn write_template_maps(
             values
         })
         .collect();
-    let data: Vec<&[f64]> = on_surface.iter().map(Vec::as_slice).collect();
-    let sampled = resample_each(&from, &to, &data)?;
+    let white = prepared
+        .surface(SurfaceKind::White)
+        .context("the white surface")?;
+    let coordinates: Vec<Vec<f64>> = (0..3)
+        .map(|k| {
+            let mut values = vec![f64::NAN; prepared.surface_vertices];
+            for (&v, p) in prepared.original.iter().zip(white) {
+                values[v] = p[k];
+            }
+            values
+        })
+        .collect();
+    let data: Vec<&[f64]> = on_surface
+        .iter()
+        .chain(&coordinates)
+        .map(Vec::as_slice)
+        .collect();
+    let mut sampled = resample_each(&from, &to, &data)?;
+    let xyz: Vec<Vec<f64>> = sampled
+        .split_off(measures.len())
+        .into_iter()
+        .map(|r| r.values)
+        .collect();
+    write_template_white(white_path, prepared, template, &xyz)?;
     paths
         .par_iter()
         .zip(measures.par_iter().zip(sampled))
@@ -506,6 +538,49 @@ fn write_template_maps(
             )?;
             Ok(())
         })
+}
+
+/// The white surface sampled at the template's vertices (`xyz`: x, y, z per template
+/// vertex) on the template's triangles: the subject's own geometry (a mirrored right
+/// hemisphere mirrored back, its triangles turned to face out) with the template's vertex ids.
+/// The template's medial-wall vertices, in no triangle, sit at the centroid of the rest.
+fn write_template_white(
+    path: &Path,
+    prepared: &Prepared,
+    template: &TemplateDisk,
+    xyz: &[Vec<f64>],
+) -> Result<()> {
+    let sign = if prepared.mirror { -1.0 } else { 1.0 };
+    let mut points: Vec<[f64; 3]> = (0..template.surface_vertices)
+        .map(|v| [sign * xyz[0][v], xyz[1][v], xyz[2][v]])
+        .collect();
+    let cortex = &template.surface_vertex;
+    let centroid = cortex.iter().fold([0.0; 3], |c, &v| {
+        [0, 1, 2].map(|k| c[k] + points[v][k] / cortex.len() as f64)
+    });
+    let mut on_cortex = vec![false; template.surface_vertices];
+    cortex.iter().for_each(|&v| on_cortex[v] = true);
+    for (v, p) in points.iter_mut().enumerate() {
+        if !on_cortex[v] || p.iter().any(|x| !x.is_finite()) {
+            *p = centroid;
+        }
+    }
+    let faces: Vec<[usize; 3]> = template
+        .faces
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| template.surface_vertex[i]);
+            if prepared.mirror {
+                [a, c, b]
+            } else {
+                [a, b, c]
+            }
+        })
+        .collect();
+    let mut meta = vec![("GeometricType", "Anatomical")];
+    meta.extend(structure_meta(prepared));
+    bhf_io::write_gifti_surface_with_metadata(path, &points, &faces, &[], &meta)?;
+    Ok(())
 }
 
 fn structure_name(hemi: Hemi) -> &'static str {
