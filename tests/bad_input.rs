@@ -187,7 +187,7 @@ fn cortex_refuses(edit: &[(&str, &str)], expect: &[&str]) {
 fn a_cortex_config_with_values_that_cannot_work_is_refused_by_key() {
     let groups = "groups = [[0, 1, 2], [3, 4]]";
     let with = |extra: &str| format!("{groups}\n{extra}");
-    let cases: [(String, &[&str]); 12] = [
+    let cases: [(String, &[&str]); 13] = [
         (
             "groups = [[0, 1, 2, 3, 4], []]".into(),
             &["group 1 is empty"],
@@ -227,10 +227,21 @@ fn a_cortex_config_with_values_that_cannot_work_is_refused_by_key() {
             with("measures = [\"thickness\"]"),
             &["measures", "FreeSurfer `subject`", "thickness = FILE"],
         ),
+        (
+            with("template_surfaces = [\"white\", \"pial\", \"white\"]"),
+            &["template_surfaces", "\"white\" is named twice"],
+        ),
     ];
     for (edit, expect) in cases {
         cortex_refuses(&[(groups, &edit)], expect);
     }
+    cortex_refuses(
+        &[
+            ("inflated = ", "# inflated = "),
+            (groups, &with("template_surfaces = [\"inflated\"]")),
+        ],
+        &["needs `inflated`", "`template_surfaces` names `inflated`"],
+    );
 }
 
 #[test]

@@ -496,12 +496,17 @@ fn a_cohorts_measures_land_on_the_template_and_two_copies_average_to_the_copy() 
     let dir = tempfile::tempdir().unwrap();
     let subjects = dir.path().join("subjects");
     let out = dir.path().join("derivatives");
-    for label in ["sub-01", "sub-02", "sub-03"] {
+    for label in ["sub-01", "sub-02", "sub-03", "sub-04"] {
         freesurfer_hemisphere(&subjects.join(label), "lh", &|p| p, None);
     }
     std::fs::remove_file(subjects.join("sub-03/surf/lh.thickness")).unwrap();
+    std::fs::remove_file(subjects.join("sub-04/surf/lh.pial")).unwrap();
     let template = dir.path().join("template.toml");
-    std::fs::write(&template, "measures = [\"curv\", \"thickness\"]\n").unwrap();
+    std::fs::write(
+        &template,
+        "measures = [\"curv\", \"thickness\"]\ntemplate_surfaces = [\"white\", \"pial\", \"midthickness\"]\n",
+    )
+    .unwrap();
     let (s, o) = (path_str(&subjects), path_str(&out));
     let t = path_str(&template);
     let listed = bhf(&["cohort", s, o, "configs", "--hemi", "lh", "--config", t]);
@@ -515,6 +520,12 @@ fn a_cohorts_measures_land_on_the_template_and_two_copies_average_to_the_copy() 
             .contains("sub-03/surf/lh.thickness"),
         "{third}"
     );
+    let fourth = &entries[3];
+    let why = fourth["error"].as_str().unwrap();
+    assert!(
+        why.contains("sub-04/surf/lh.pial: missing") && why.contains("template_surfaces"),
+        "{fourth}"
+    );
     let first = &entries[0];
     let inputs = first["inputs"].as_array().unwrap();
     for end in ["lh.curv", "lh.thickness"] {
@@ -524,6 +535,7 @@ fn a_cohorts_measures_land_on_the_template_and_two_copies_average_to_the_copy() 
         );
     }
     std::fs::remove_dir_all(subjects.join("sub-03")).unwrap();
+    std::fs::remove_dir_all(subjects.join("sub-04")).unwrap();
     for step in ["participant", "group"] {
         let run = bhf(&["cohort", s, o, step, "--hemi", "lh", "--config", t]);
         assert!(
@@ -564,6 +576,42 @@ fn a_cohorts_measures_land_on_the_template_and_two_copies_average_to_the_copy() 
                 "{measure} at {v}"
             );
             assert!(sd[v].abs() <= 1e-12 * scale, "{measure} at {v}");
+        }
+    }
+    // Pial comes back as it is and mid-thickness halfway to white, on the template's vertices.
+    let surface = |name: &str| {
+        bhf_io::read_surface(&out.join(format!(
+            "sub-01/anat/sub-01_hemi-L_space-fsaverage5_{name}.surf.gii"
+        )))
+        .unwrap()
+    };
+    let own = |file: &str| {
+        bhf_io::read_surface(&root.join(format!("data/fsaverage5/{file}_left.gii.gz")))
+            .unwrap()
+            .points
+    };
+    let (white, pial, mid) = (surface("white"), surface("pial"), surface("midthickness"));
+    let own_pial = own("pial");
+    let extent = own_pial
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    let used: std::collections::BTreeSet<usize> =
+        pial.triangles.iter().flatten().copied().collect();
+    assert_eq!(used.len(), 9970, "the template's cortex");
+    assert_eq!(pial.triangles, white.triangles);
+    assert_eq!(mid.triangles, white.triangles);
+    for &v in &used {
+        let (p, w, m) = (pial.points[v], white.points[v], mid.points[v]);
+        for k in 0..3 {
+            assert!(
+                (p[k] - own_pial[v][k]).abs() <= 1e-5 * extent,
+                "pial at {v}"
+            );
+            assert!(
+                (m[k] - 0.5 * (p[k] + w[k])).abs() <= 1e-5 * extent,
+                "mid-thickness at {v}"
+            );
         }
     }
 }

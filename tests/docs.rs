@@ -92,6 +92,7 @@ fn cortex_samples() -> Vec<CortexJob> {
         medial_wall: Some(MedialWall::Thickness("t".into())),
         sulc: p("s"),
         measures: Measures::Files([("thickness".to_string(), PathBuf::from("t"))].into()),
+        template_surfaces: vec![SurfaceKind::Pial],
         hemi: Some(Hemi::Lh),
         mirror: true,
         flatten: Some(SurfaceKind::White),

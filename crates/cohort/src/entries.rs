@@ -7,7 +7,7 @@ use crate::shipped::{write_if_changed, write_shipped};
 use anyhow::{bail, Context, Result};
 use bhf_cortex::{
     files, output_files, output_name, read_landmark_set, targets_header, CortexJob, Flatmap, Hemi,
-    MedialWall,
+    MedialWall, SurfaceKind,
 };
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -233,13 +233,13 @@ fn entry(
         HemiName::Lh => Hemi::Lh,
         HemiName::Rh => Hemi::Rh,
     };
-    let outputs_of = |measures: &[String]| -> Vec<String> {
-        output_files(space, measures)
+    let outputs_of = |measures: &[String], surfaces: &[SurfaceKind]| -> Vec<String> {
+        output_files(space, measures, surfaces)
             .iter()
             .map(|f| shown(&anat.join(output_name(f, Some(label), Some(side)))))
             .collect()
     };
-    let outputs = outputs_of(&[]);
+    let outputs = outputs_of(&[], &CortexJob::default_template_surfaces());
     let mut entry = Entry {
         subject: label.clone(),
         hemi: hemi.freesurfer(),
@@ -286,7 +286,7 @@ fn entry(
         Some(t) => format!("{}: the template", t.display()),
         None => "the cohort's default config".into(),
     })?;
-    entry.outputs = outputs_of(&job.measures.names());
+    entry.outputs = outputs_of(&job.measures.names(), &job.template_surfaces);
     match inputs_of(&job, side) {
         Ok(inputs) => {
             entry.inputs = inputs;

@@ -2,7 +2,7 @@
 //! subject folder or an HCP-style GIFTI set.
 
 use crate::inputs::shown;
-use crate::job::{CortexJob, Hemi, Measures, MedialWall, Subject};
+use crate::job::{CortexJob, Hemi, Measures, MedialWall, Subject, SurfaceKind};
 use anyhow::{bail, Result};
 use std::path::{Path, PathBuf};
 
@@ -53,6 +53,16 @@ pub fn files(job: &CortexJob) -> Result<Files> {
                 .collect::<Result<_>>()?,
             (measures, _, _) => by_file(measures)?,
         };
+        let missing = |kind: SurfaceKind| match (&subject.freesurfer, files.hemi) {
+            (Some(dir), Some(hemi)) => {
+                shown(
+                    &dir.join("surf")
+                        .join(format!("{}.{}", hemi.name(), kind.input_key())),
+                ) + ": missing"
+            }
+            _ => format!("the subject's `{}` is not given", kind.input_key()),
+        };
+        template_surfaces_given(job, &files, missing)?;
         return Ok(files);
     }
     let need = |key: &str, value: &Option<PathBuf>| -> Result<PathBuf> {
@@ -60,7 +70,7 @@ pub fn files(job: &CortexJob) -> Result<Files> {
             .clone()
             .ok_or_else(|| anyhow::anyhow!("the config needs `{key}` (or a `subject`)"))
     };
-    Ok(Files {
+    let files = Files {
         white: need("white", &job.white)?,
         pial: job.pial.clone(),
         inflated: job.inflated.clone(),
@@ -72,7 +82,32 @@ pub fn files(job: &CortexJob) -> Result<Files> {
             .ok_or_else(|| anyhow::anyhow!("the config needs `medial_wall` (or a `subject`)"))?,
         hemi: job.hemi,
         measures: by_file(&job.measures)?,
-    })
+    };
+    let missing = |kind: SurfaceKind| format!("the config needs `{}`", kind.input_key());
+    template_surfaces_given(job, &files, missing)?;
+    Ok(files)
+}
+
+/// Every surface of `template_surfaces` can be made from `files`; else the first that cannot,
+/// `missing` saying which input it lacks.
+fn template_surfaces_given(
+    job: &CortexJob,
+    files: &Files,
+    missing: impl Fn(SurfaceKind) -> String,
+) -> Result<()> {
+    let given = |kind: SurfaceKind| match kind {
+        SurfaceKind::White => true,
+        SurfaceKind::Pial | SurfaceKind::Midthickness => files.pial.is_some(),
+        SurfaceKind::Inflated => files.inflated.is_some(),
+    };
+    match job.template_surfaces.iter().find(|&&k| !given(k)) {
+        Some(&kind) => bail!(
+            "{} (the config's `template_surfaces` names `{}`)",
+            missing(kind),
+            kind.name()
+        ),
+        None => Ok(()),
+    }
 }
 
 /// The measures given as files by name (none given is none).

@@ -38,6 +38,11 @@ pub struct CortexJob {
     /// names of a FreeSurfer `subject`'s `surf/?h.<name>` files (`["curv", "thickness"]`).
     #[serde(default)]
     pub measures: Measures,
+    /// The surfaces written on the template's vertices and triangles, when the shared targets
+    /// carry a template disk (`space-<template>_<surface>.surf.gii`): white by default; pial
+    /// and mid-thickness need `pial`, inflated `inflated`.
+    #[serde(default = "CortexJob::default_template_surfaces")]
+    pub template_surfaces: Vec<SurfaceKind>,
     /// Which hemisphere (`lh` or `rh`): picks a landmark set's end points; given by a
     /// FreeSurfer `subject` too.
     pub hemi: Option<Hemi>,
@@ -229,6 +234,15 @@ impl SurfaceKind {
             Self::Inflated => "inflated",
         }
     }
+
+    /// The input key the surface is made from (mid-thickness: halfway from white to pial).
+    pub fn input_key(self) -> &'static str {
+        match self {
+            Self::White => "white",
+            Self::Midthickness | Self::Pial => "pial",
+            Self::Inflated => "inflated",
+        }
+    }
 }
 
 /// Where the medial wall is: thickness 0 in a per-vertex file, a non-zero mask, every vertex
@@ -374,6 +388,17 @@ impl CortexJob {
         {
             return Err(format!("measures: {name:?} is named twice"));
         }
+        let surfaces = &self.template_surfaces;
+        if let Some((_, kind)) = surfaces
+            .iter()
+            .enumerate()
+            .find(|(k, s)| surfaces[..*k].contains(s))
+        {
+            return Err(format!(
+                "template_surfaces: {:?} is named twice",
+                kind.name()
+            ));
+        }
         if let Some(label) = &self.participant {
             if label.is_empty() || !label.chars().all(|c| c.is_ascii_alphanumeric()) {
                 return Err(format!(
@@ -382,6 +407,12 @@ impl CortexJob {
             }
         }
         self.bands.check().map_err(|e| format!("bands.{e}"))
+    }
+
+    /// The surfaces written on the template's vertices unless the config says: white, which
+    /// every subject has.
+    pub fn default_template_surfaces() -> Vec<SurfaceKind> {
+        vec![SurfaceKind::White]
     }
 
     /// The surface flattened: as configured, else mid-thickness with a pial surface, else white.

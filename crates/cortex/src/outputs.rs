@@ -65,10 +65,14 @@ pub fn output_name(file: &str, participant: Option<&str>, hemi: Option<Hemi>) ->
 
 /// The files a job writes: [`OUTPUTS`], and with a template disk of shared targets named
 /// `space`, the sulcal depth and each of `measures` at the template's vertices
-/// (`space-<space>_sulc.shape.gii`, `space-<space>_<measure>.shape.gii`) and the white surface
-/// on the template's vertices and triangles (`space-<space>_white.surf.gii`), before the
-/// summary.
-pub fn output_files(space: Option<&str>, measures: &[String]) -> Vec<String> {
+/// (`space-<space>_sulc.shape.gii`, `space-<space>_<measure>.shape.gii`) and each of
+/// `surfaces` on the template's vertices and triangles (`space-<space>_white.surf.gii`, …),
+/// before the summary.
+pub fn output_files(
+    space: Option<&str>,
+    measures: &[String],
+    surfaces: &[SurfaceKind],
+) -> Vec<String> {
     let mut files: Vec<String> = OUTPUTS.iter().map(|f| f.to_string()).collect();
     if let Some(space) = space {
         let summary = files.pop().expect("the summary is an output");
@@ -77,7 +81,11 @@ pub fn output_files(space: Option<&str>, measures: &[String]) -> Vec<String> {
                 .chain(measures.iter().map(String::as_str))
                 .map(|name| format!("space-{space}_{name}.shape.gii")),
         );
-        files.push(format!("space-{space}_white.surf.gii"));
+        files.extend(
+            surfaces
+                .iter()
+                .map(|kind| format!("space-{space}_{}.surf.gii", kind.name())),
+        );
         files.push(summary);
     }
     files
@@ -87,14 +95,18 @@ pub fn output_files(space: Option<&str>, measures: &[String]) -> Vec<String> {
 /// (the summary last).
 pub fn output_paths(dir: &Path, prepared: &Prepared) -> Vec<PathBuf> {
     let participant = prepared.provenance.participant.as_deref();
-    let measures: Vec<String> = prepared.measures.iter().map(|(n, _)| n.clone()).collect();
     output_files(
         prepared.template.as_ref().map(|t| t.space.as_str()),
-        &measures,
+        &measure_names(prepared),
+        &prepared.template_surfaces,
     )
     .iter()
     .map(|f| dir.join(output_name(f, participant, prepared.hemi)))
     .collect()
+}
+
+fn measure_names(prepared: &Prepared) -> Vec<String> {
+    prepared.measures.iter().map(|(n, _)| n.clone()).collect()
 }
 
 /// Stages every output but the summary for `dir` in `outputs`; returns the final paths of all
@@ -120,12 +132,23 @@ pub fn write_outputs(
         curve_labels: put(10)?,
         flat_png: put(11)?,
         qa_png: put(12)?,
-        template_maps: (13..finals.len().max(15) - 2)
-            .map(&mut put)
-            .collect::<Result<_, _>>()?,
-        template_white: match prepared.template {
-            Some(_) => Some(put(finals.len() - 2)?),
-            None => None,
+        template_maps: match prepared.template {
+            Some(_) => (13..13 + 1 + prepared.measures.len())
+                .map(&mut put)
+                .collect::<Result<_, _>>()?,
+            None => Vec::new(),
+        },
+        template_surfaces: match prepared.template {
+            Some(_) => {
+                let first = 14 + prepared.measures.len();
+                prepared
+                    .template_surfaces
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &kind)| Ok((kind, put(first + k)?)))
+                    .collect::<Result<_>>()?
+            }
+            None => Vec::new(),
         },
     };
     let map = &outcome.map;
@@ -146,11 +169,9 @@ pub fn write_outputs(
             );
             meshes?;
             figure?;
-            match (&prepared.template, &paths.template_white) {
-                (Some(template), Some(white)) => {
-                    write_template_maps(&paths.template_maps, white, prepared, map, template)
-                }
-                _ => Ok(()),
+            match &prepared.template {
+                Some(template) => write_template_maps(&paths, prepared, map, template),
+                None => Ok(()),
             }
         },
         || -> Result<()> {
@@ -186,8 +207,8 @@ struct Staged {
     qa_png: PathBuf,
     /// With a template disk: the sulcal depth and each measure at the template's vertices…
     template_maps: Vec<PathBuf>,
-    /// … and the white surface on the template's vertices and triangles.
-    template_white: Option<PathBuf>,
+    /// … and the anatomical surfaces on the template's vertices and triangles.
+    template_surfaces: Vec<(SurfaceKind, PathBuf)>,
 }
 
 /// The VTK and GIFTI files of the map and its curves.
@@ -459,15 +480,14 @@ fn write_label_file(
     Ok(())
 }
 
-/// The sulcal depth and each measure at the template's vertices, one file each in `paths`
-/// (NaN off the template's disk, on its medial wall), each value taken where the template
-/// vertex's disk position falls in this map's triangles: FreeSurfer users know this as
-/// resampling to the template through `sphere.reg`, here through the landmark-consistent
-/// disk. The template's hemisphere is the one this disk shows (a mirrored right one shows a
-/// left one).
+/// The sulcal depth and each measure at the template's vertices, one file each (NaN off the
+/// template's disk, on its medial wall), and each anatomical surface on the template's
+/// vertices and triangles: each value taken where the template vertex's disk position falls
+/// in this map's triangles. FreeSurfer users know this as resampling to the template through
+/// `sphere.reg`, here through the landmark-consistent disk. The template's hemisphere is the
+/// one this disk shows (a mirrored right one shows a left one).
 fn write_template_maps(
-    paths: &[PathBuf],
-    white_path: &Path,
+    paths: &Staged,
     prepared: &Prepared,
     map: &[C64],
     template: &TemplateDisk,
@@ -492,41 +512,32 @@ fn write_template_maps(
     let measures: Vec<(&str, &Vec<f64>)> = std::iter::once(("sulc", &prepared.sulc))
         .chain(prepared.measures.iter().map(|(n, v)| (n.as_str(), v)))
         .collect();
-    let on_surface: Vec<Vec<f64>> = measures
+    let mut data: Vec<Vec<f64>> = measures
         .iter()
-        .map(|(_, on_patch)| {
-            let mut values = vec![f64::NAN; prepared.surface_vertices];
-            for (&v, &x) in prepared.original.iter().zip(*on_patch) {
-                values[v] = x;
-            }
-            values
-        })
+        .map(|(_, on_patch)| on_every_vertex(prepared, on_patch.iter().copied()))
         .collect();
-    let white = prepared
-        .surface(SurfaceKind::White)
-        .context("the white surface")?;
-    let coordinates: Vec<Vec<f64>> = (0..3)
-        .map(|k| {
-            let mut values = vec![f64::NAN; prepared.surface_vertices];
-            for (&v, p) in prepared.original.iter().zip(white) {
-                values[v] = p[k];
-            }
-            values
-        })
-        .collect();
-    let data: Vec<&[f64]> = on_surface
-        .iter()
-        .chain(&coordinates)
-        .map(Vec::as_slice)
-        .collect();
+    for (kind, _) in &paths.template_surfaces {
+        let points = prepared
+            .surface(*kind)
+            .with_context(|| format!("the {} surface", kind.name()))?;
+        data.extend((0..3).map(|k| on_every_vertex(prepared, points.iter().map(|p| p[k]))));
+    }
+    let data: Vec<&[f64]> = data.iter().map(Vec::as_slice).collect();
     let mut sampled = resample_each(&from, &to, &data)?;
-    let xyz: Vec<Vec<f64>> = sampled
+    let coordinates: Vec<Vec<f64>> = sampled
         .split_off(measures.len())
         .into_iter()
         .map(|r| r.values)
         .collect();
-    write_template_white(white_path, prepared, template, &xyz)?;
+    let surfaces = paths
+        .template_surfaces
+        .par_iter()
+        .zip(coordinates.par_chunks(3));
+    surfaces.try_for_each(|(&(kind, ref path), xyz)| {
+        write_template_surface(path, kind, prepared, template, xyz)
+    })?;
     paths
+        .template_maps
         .par_iter()
         .zip(measures.par_iter().zip(sampled))
         .try_for_each(|(path, ((name, _), sampled))| -> Result<()> {
@@ -540,12 +551,22 @@ fn write_template_maps(
         })
 }
 
-/// The white surface sampled at the template's vertices (`xyz`: x, y, z per template
-/// vertex) on the template's triangles: the subject's own geometry (a mirrored right
-/// hemisphere mirrored back, its triangles turned to face out) with the template's vertex ids.
-/// The template's medial-wall vertices, in no triangle, sit at the centroid of the rest.
-fn write_template_white(
+/// Values on the patch vertices placed on every surface vertex, NaN off the patch.
+fn on_every_vertex(prepared: &Prepared, on_patch: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut values = vec![f64::NAN; prepared.surface_vertices];
+    for (&v, x) in prepared.original.iter().zip(on_patch) {
+        values[v] = x;
+    }
+    values
+}
+
+/// A surface sampled at the template's vertices (`xyz`: x, y, z per template vertex) on the
+/// template's triangles: the subject's own geometry (a mirrored right hemisphere mirrored
+/// back, its triangles turned to face out) with the template's vertex ids. The template's
+/// medial-wall vertices, in no triangle, sit at the centroid of the rest.
+fn write_template_surface(
     path: &Path,
+    kind: SurfaceKind,
     prepared: &Prepared,
     template: &TemplateDisk,
     xyz: &[Vec<f64>],
@@ -577,7 +598,17 @@ fn write_template_white(
             }
         })
         .collect();
-    let mut meta = vec![("GeometricType", "Anatomical")];
+    // Workbench's names for the layers (it lists a surface by them).
+    let layer = match kind {
+        SurfaceKind::White => "GrayWhite",
+        SurfaceKind::Pial => "Pial",
+        SurfaceKind::Midthickness => "MidThickness",
+        SurfaceKind::Inflated => "Inflated",
+    };
+    let mut meta = vec![
+        ("GeometricType", "Anatomical"),
+        ("AnatomicalStructureSecondary", layer),
+    ];
     meta.extend(structure_meta(prepared));
     bhf_io::write_gifti_surface_with_metadata(path, &points, &faces, &[], &meta)?;
     Ok(())

@@ -66,6 +66,8 @@ pub struct Prepared {
     pub alignment: Option<AlignmentReport>,
     /// The shared targets' template disk, when they carry one: the `space-<template>` outputs.
     pub template: Option<TemplateDisk>,
+    /// The config's `template_surfaces`.
+    pub template_surfaces: Vec<SurfaceKind>,
 }
 
 /// The automorphism `z ↦ e^{iθ} (z − a) / (1 − ā z)` that brought the curves closest to their
@@ -207,7 +209,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
             bail!(
                 "the {} surface needs the `{}` key of the config",
                 kind.name(),
-                needed_key(kind)
+                kind.input_key()
             );
         }
     }
@@ -401,6 +403,7 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         provenance: Provenance::of(job, inputs),
         alignment,
         template: inputs.template.clone(),
+        template_surfaces: job.template_surfaces.clone(),
         uv: flat.uv.iter().map(|z| [z.re, z.im]).collect(),
         flattening: FlatteningReport {
             flatmap: job.flatmap,
@@ -510,14 +513,6 @@ fn patch_surfaces(inputs: &Inputs, kept: &[usize]) -> Vec<(SurfaceKind, Vec<[f64
         surfaces.push((SurfaceKind::Inflated, on_patch(inflated)));
     }
     surfaces
-}
-
-fn needed_key(kind: SurfaceKind) -> &'static str {
-    match kind {
-        SurfaceKind::White => "white",
-        SurfaceKind::Midthickness | SurfaceKind::Pial => "pial",
-        SurfaceKind::Inflated => "inflated",
-    }
 }
 
 /// The input curves as patch vertex paths, checked.

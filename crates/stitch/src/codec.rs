@@ -11,7 +11,7 @@ use thiserror::Error;
 
 const MAGIC: &[u8; 4] = b"BHFW";
 /// The work-file format this program reads and writes.
-pub const FORMAT_VERSION: u32 = 7;
+pub const FORMAT_VERSION: u32 = 8;
 const HEADER: usize = 4 + 4 + 1 + 32 + 8 + 4;
 
 /// The id of the plan a work file belongs to (a digest of the config and its inputs).
