@@ -738,6 +738,35 @@ fn a_balanced_disk_evens_out_the_areas_and_keeps_its_own_targets() {
     );
 }
 
+/// The 24 fundus curves on a balanced disk: `fundus_07`, by the medial wall, lies along the
+/// rim there, where the balancing squeezes the disk radially; its chord on the balanced disk
+/// is out of the matching's reach (it stopped 30 % of the way). Straightened on the conformal
+/// disk and carried by the balancing (docs/method.md §7.2.1), every curve reaches its target,
+/// with no fold.
+#[test]
+fn on_a_balanced_disk_a_curve_along_the_rim_reaches_its_straightened_target() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let many = std::fs::read_to_string(format!("{root}/configs/cortex_fsaverage5_many.toml"))
+        .unwrap()
+        .replace("\"data/", &format!("\"{root}/data/"))
+        .replace(
+            "output_dir = \"out/cortex_fsaverage5_many\"",
+            &format!(
+                "output_dir = \"{}\"\nflatmap = \"balanced\"",
+                path_str(&dir.path().join("out"))
+            ),
+        );
+    let config = dir.path().join("many.toml");
+    std::fs::write(&config, many).unwrap();
+    let s = bhf_ok(&["run", path_str(&config)]);
+    assert_eq!(s["curves"].as_array().unwrap().len(), 24);
+    let q = &s["map"]["distortion"]["white"];
+    assert_eq!(q["flipped_faces"], 0, "{q}");
+    assert!(q["max_abs_mu"].as_f64().unwrap() <= 0.95, "{q}");
+    assert!(s["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
+}
+
 #[test]
 fn the_main_job_matches_every_landmark_without_folding_in_both_modes() {
     let mut mean_abs_mu = Vec::new();

@@ -18,6 +18,7 @@
 //! line depends on it.
 
 mod assemble;
+mod carried;
 mod cuts;
 mod files;
 mod inputs;

@@ -2,6 +2,7 @@
 //! to a disk, flattened, its curves traced and checked, given targets, and split into
 //! subproblems; the result is plain data (what assembly needs) and one unit per subproblem.
 
+use crate::carried::{nearer, straightened_on_balanced};
 use crate::inputs::{shown, CurveInput, InputCurve, Inputs};
 use crate::job::{CortexJob, CurveTarget, Flatmap, Hemi, Mode, SurfaceKind};
 use crate::orient::{anterior_left, orientation_turn};
@@ -258,6 +259,8 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
     let turn = orientation_turn(&flat.uv, &points, anterior_left(inputs.hemi, job.mirror));
     flat.uv.iter_mut().for_each(|w| *w *= turn);
     clock.lap("flatten");
+    // Straightened targets are made on the conformal disk (crate::carried).
+    let conformal_uv = (job.flatmap == Flatmap::Balanced).then(|| flat.uv.clone());
     let balance = match job.flatmap {
         Flatmap::Conformal => None,
         Flatmap::Balanced => {
@@ -291,18 +294,32 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         .curves
         .iter()
         .zip(&curves)
-        .map(|(input, curve)| match &input.target {
-            CurveTarget::Straighten => straightened(
+        .map(|(input, curve)| match (&input.target, &conformal_uv) {
+            (CurveTarget::Straighten, None) => Ok(straightened(
                 &curve
                     .vertices
                     .iter()
                     .map(|&v| flat.uv[v])
                     .collect::<Vec<_>>(),
                 job.region_radius,
-            ),
-            CurveTarget::Polyline(points) => points.iter().map(|&[x, y]| C64::new(x, y)).collect(),
+            )),
+            (CurveTarget::Straighten, Some(conformal)) => {
+                let on_balanced: Vec<C64> = curve.vertices.iter().map(|&v| flat.uv[v]).collect();
+                let here = straightened(&on_balanced, job.region_radius);
+                let carried = straightened_on_balanced(
+                    patch.mesh.faces(),
+                    conformal,
+                    &flat.uv,
+                    &curve.vertices,
+                    job.region_radius,
+                )?;
+                Ok(nearer(&on_balanced, here, carried))
+            }
+            (CurveTarget::Polyline(points), _) => {
+                Ok(points.iter().map(|&[x, y]| C64::new(x, y)).collect())
+            }
         })
-        .collect();
+        .collect::<Result<_>>()?;
     let named: Vec<(&str, &[C64])> = curves
         .iter()
         .zip(&polylines)
