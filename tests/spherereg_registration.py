@@ -18,7 +18,10 @@ Curvature: the mean curvature of each midthickness surface (fsaverage5's is (whi
 from the cotangent Laplacian, signed by the vertex normal, then smoothed to a common scale of
 about 4 mm on both meshes (neighbour averaging, the number of rounds set by the mean edge),
 so that it is the same measure on both. The correlation is Pearson's over fsaverage5's
-cortex vertices where the carried value is defined.
+cortex vertices where the carried value is defined. Beside it, how far each fsaverage5 cortex
+vertex lands on Conte69's midthickness from where sphere.reg lands it (the job's
+`space-fsaverage5_white.surf.gii`, Conte69's surface at fsaverage5's vertices; for the
+flattening alone, its x, y, z carried by `bhf resample`).
 
 Ways (each printed as a row, left and right hemisphere and their median):
 1. `sphere.reg`: fsaverage5's vertices located on Conte69's sphere.reg (barycentric);
@@ -32,7 +35,12 @@ Ways (each printed as a row, left and right hemisphere and their median):
    vertices, given as `trace`, no landmark set) with the same targets: the disk automorphism
    aligns them (issue "subjects in correspondence"); printed with each path's local solves;
 5. 24 fundus curves (configs/cortex_fsaverage5_many.toml) on the left, own curves as in 4,
-   targets from `bhf targets` of that config.
+   targets from `bhf targets` of that config. A curve that Conte69's own fundus takes to the
+   medial wall, or whose landmarks the matching cannot bring to their targets (its end points
+   carried by sphere.reg onto another fold, say), is left out and named; the row says how many
+   were kept.
+Each path's local and coarse-matching solves are printed after the table; a path that fails
+is named with its error.
 """
 
 import argparse
@@ -294,17 +302,23 @@ def shipped_config(work, name, tag, flatmap):
     return path
 
 
-def run_with_curves(exe, work, folder, hemi, tag, curves, targets, flatmap, notes):
+def run_with_curves(exe, work, folder, hemi, tag, curves, targets, flatmap, notes,
+                    drop_unreached=False):
     """`bhf run` of Conte69 with its own `curves`; a curve its own fundus takes to the medial
-    wall is left out (noted). The output folder, or None (noted) when the matching fails."""
+    wall is left out (noted), and with `drop_unreached` (more than 5 curves), a curve whose
+    landmarks do not reach their targets. The output folder, or None (noted) when the
+    matching fails."""
     while True:
         path, out = conte_config(work, folder, hemi, tag, traces(curves), targets,
                                  flatmap=flatmap)
         run = subprocess.run([exe, "run", str(path)], capture_output=True, text=True)
         bad = re.search(r"curve (\w+) (touches the patch boundary|.*cut away)", run.stderr)
+        if not bad and drop_unreached and len(curves) > 5:
+            bad = re.search(r"subproblem \d+ \(curve (\w+), (its vertex \d+ of \d+)", run.stderr)
         if run.returncode == 0 or not bad:
             break
-        notes.append(f"{hemi} {flatmap}, {tag}: {bad.group(1)} left out ({bad.group(2)} on Conte69)")
+        why = bad.group(2) if "vertex" not in bad.group(2) else f"unreached, {bad.group(2)}"
+        notes.append(f"{hemi} {flatmap}, {tag}: {bad.group(1)} left out ({why} on Conte69)")
         curves = [c for c in curves if c[0] != bad.group(1)]
     if run.returncode != 0:
         last = run.stderr.strip().splitlines()[-1]
@@ -324,6 +338,7 @@ def main():
     folder = extract(work)
     rows, notes = {}, []
     name = "space-fsaverage5_curvature.shape.gii"
+    landed = lambda out: nib.load(str(out / "space-fsaverage5_white.surf.gii")).darrays[0].data.astype(float)
     carried = lambda out: nib.load(str(out / name)).darrays[0].data.astype(float)
     for hemi in ["lh", "rh"]:
         side = SIDE[hemi][0]
@@ -345,7 +360,11 @@ def main():
         corners = reg_tris[t]
         values = np.einsum("ij,ij->i", w, conte_curv[corners])
         values[~cortex[corners].all(axis=1)] = np.nan
-        rows.setdefault("sphere.reg (dense curvature registration)", {})[hemi] = correlation(values, own)
+        via = np.einsum("ij,ijk->ik", w, conte[corners])
+        via[wall] = np.nan
+        apart = lambda landed: np.linalg.norm(landed - via, axis=1)
+        rows.setdefault("sphere.reg (dense curvature registration)", {})[hemi] = (
+            correlation(values, own), np.zeros(1))
         # 2. the flattening alone
         five = landmark_ends(hemi)
         plain_t, plain_t_out = template_config(work, hemi, "plain", traces(five))
@@ -356,7 +375,15 @@ def main():
         bhf(exe, "resample", "--from", plain_c_out, "--to", plain_t_out, "--data",
             work / f"conte69_{hemi}_curvature.func.gii", "--output", flat, "--map", "flattening")
         values = nib.load(str(flat)).darrays[0].data.astype(float)
-        rows.setdefault("the conformal flattening alone (each disk normalized on its own)", {})[hemi] = correlation(values, own)
+        columns = []
+        for k, axis in enumerate("xyz"):
+            save_data(conte[:, k], work / f"conte69_{hemi}_{axis}.func.gii")
+            out = work / f"plain_{hemi}_{axis}.func.gii"
+            bhf(exe, "resample", "--from", plain_c_out, "--to", plain_t_out, "--data",
+                work / f"conte69_{hemi}_{axis}.func.gii", "--output", out, "--map", "flattening")
+            columns.append(nib.load(str(out)).darrays[0].data.astype(float))
+        rows.setdefault("the conformal flattening alone (each disk normalized on its own)", {})[hemi] = (
+            correlation(values, own), apart(np.stack(columns, axis=1)))
         named = {"lh": "cortex_fsaverage5_named.toml", "rh": "cortex_fsaverage5_right_named.toml"}[hemi]
         for flatmap in ["conformal", "balanced"]:
             # fsaverage5's targets through its landmark set, with its disk (--space).
@@ -372,12 +399,12 @@ def main():
                              f"{run.stderr.strip().splitlines()[-1]}")
                 set_out = None
             else:
-                rows.setdefault(f"5 named curves ({flatmap}), the landmark set through sphere.reg", {})[hemi] = correlation(carried(set_out), own)
+                rows.setdefault(f"5 named curves ({flatmap}), the landmark set through sphere.reg", {})[hemi] = (correlation(carried(set_out), own), apart(landed(set_out)))
             # 4. own curves, the same targets
             own_out, _ = run_with_curves(exe, work, folder, hemi, f"own_{flatmap}",
                                          sent(five, sphere, reg, inner), targets, flatmap, notes)
             if own_out:
-                rows.setdefault(f"5 named curves ({flatmap}), the subject's own, aligned to the targets", {})[hemi] = correlation(carried(own_out), own)
+                rows.setdefault(f"5 named curves ({flatmap}), the subject's own, aligned to the targets", {})[hemi] = (correlation(carried(own_out), own), apart(landed(own_out)))
                 notes.append(f"{hemi} {flatmap}: local solves, coarse-matching solves: the landmark set "
                              f"{solves(set_out) if set_out else 'failed'}, the subject's own curves {solves(own_out)}")
             # 5. 24 curves on the left
@@ -393,18 +420,23 @@ def main():
                 else:
                     out24, kept = run_with_curves(exe, work, folder, hemi, f"own24_{flatmap}",
                                                   sent(many_ends(), sphere, reg, inner), targets24,
-                                                  flatmap, notes)
+                                                  flatmap, notes, drop_unreached=True)
                 if out24:
-                    rows.setdefault(f"{len(kept)} of the 24 fundus curves ({flatmap}), the subject's own", {})[hemi] = correlation(carried(out24), own)
+                    rows.setdefault(f"{len(kept)} of the 24 fundus curves ({flatmap}), the subject's own", {})[hemi] = (correlation(carried(out24), own), apart(landed(out24)))
                     notes.append(f"lh {flatmap}, 24 curves: local solves, coarse {solves(out24)}")
     print("Conte69 32k (HCP's fs_LR) onto fsaverage5, each hemisphere onto its own: Pearson "
-          "correlation of the carried curvature with fsaverage5's over its cortex vertices")
-    print("| registration | left | right | median |")
-    print("|---|---|---|---|")
+          "correlation r of the carried curvature with fsaverage5's over its cortex vertices, and "
+          "how far (mm, on Conte69's midthickness) each fsaverage5 vertex lands from where "
+          "sphere.reg lands it")
+    print("| registration | r left | r right | r median | from sphere.reg: median (90th percentile), mm |")
+    print("|---|---|---|---|---|")
     for what, by in rows.items():
-        r = [by[h][0] for h in ["lh", "rh"] if h in by]
-        cells = [f"{by[h][0]:.3f}" if h in by else "—" for h in ["lh", "rh"]]
-        print(f"| {what} | {cells[0]} | {cells[1]} | {np.median(r):.3f} |")
+        r = [by[h][0][0] for h in ["lh", "rh"] if h in by]
+        cells = [f"{by[h][0][0]:.3f}" if h in by else "—" for h in ["lh", "rh"]]
+        d = np.concatenate([by[h][1] for h in ["lh", "rh"] if h in by])
+        d = d[np.isfinite(d)]
+        far = f"{np.median(d):.1f} ({np.percentile(d, 90):.1f})" if d.any() else "0 (reference)"
+        print(f"| {what} | {cells[0]} | {cells[1]} | {np.median(r):.3f} | {far} |")
     for note in notes:
         print(note)
 
