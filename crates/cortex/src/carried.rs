@@ -20,10 +20,32 @@ use bhf_mesh::C64;
 const SAMPLES: usize = 64;
 
 /// The straightened target (`allowance`: the region radius) of the curve at patch vertices
+/// `vertices` on the disk `uv` (the patch's `faces`). On a balanced disk (`conformal`: the
+/// conformal disk it was balanced from), the nearer of the target made on it and the one
+/// carried from the conformal disk.
+pub(crate) fn straightened_target(
+    faces: &[[usize; 3]],
+    conformal: Option<&[C64]>,
+    uv: &[C64],
+    vertices: &[usize],
+    allowance: f64,
+) -> Result<Vec<C64>> {
+    let on_disk: Vec<C64> = vertices.iter().map(|&v| uv[v]).collect();
+    let here = straightened(&on_disk, allowance);
+    match conformal {
+        None => Ok(here),
+        Some(conformal) => {
+            let carried = straightened_on_balanced(faces, conformal, uv, vertices, allowance)?;
+            Ok(nearer(&on_disk, here, carried))
+        }
+    }
+}
+
+/// The straightened target (`allowance`: the region radius) of the curve at patch vertices
 /// `vertices`, made on the conformal disk `conformal` and carried to the balanced disk
 /// `balanced` (both per patch vertex, on the patch's `faces`), its end points those of the
 /// curve on the balanced disk.
-pub(crate) fn straightened_on_balanced(
+fn straightened_on_balanced(
     faces: &[[usize; 3]],
     conformal: &[C64],
     balanced: &[C64],
@@ -62,7 +84,7 @@ pub(crate) fn straightened_on_balanced(
 
 /// Of two targets of the curve at `points`, the one the curve is nearer to: the farthest of its
 /// points from the polyline is nearer.
-pub(crate) fn nearer(points: &[C64], a: Vec<C64>, b: Vec<C64>) -> Vec<C64> {
+fn nearer(points: &[C64], a: Vec<C64>, b: Vec<C64>) -> Vec<C64> {
     if farthest_from(points, &b) < farthest_from(points, &a) {
         b
     } else {

@@ -2,7 +2,7 @@
 //! to a disk, flattened, its curves traced and checked, given targets, and split into
 //! subproblems; the result is plain data (what assembly needs) and one unit per subproblem.
 
-use crate::carried::{nearer, straightened_on_balanced};
+use crate::carried::straightened_target;
 use crate::inputs::{shown, CurveInput, InputCurve, Inputs};
 use crate::job::{CortexJob, CurveTarget, Flatmap, Hemi, Mode, SurfaceKind};
 use crate::orient::{anterior_left, orientation_turn};
@@ -13,7 +13,7 @@ use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{
     align_to_targets, balance_areas, check_curves, check_targets, disk_faces, flatten_to_disk,
-    match_coarsely, patch_of_faces, straightened, target_positions, target_positions_at,
+    match_coarsely, patch_of_faces, target_positions, target_positions_at,
     target_positions_in_disk, BalanceReport, Curve, FundusTracer, LandmarkError, Patch,
 };
 use bhf_mesh::{reindexed, TriMesh, C64};
@@ -294,28 +294,15 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         .curves
         .iter()
         .zip(&curves)
-        .map(|(input, curve)| match (&input.target, &conformal_uv) {
-            (CurveTarget::Straighten, None) => Ok(straightened(
-                &curve
-                    .vertices
-                    .iter()
-                    .map(|&v| flat.uv[v])
-                    .collect::<Vec<_>>(),
+        .map(|(input, curve)| match &input.target {
+            CurveTarget::Straighten => straightened_target(
+                patch.mesh.faces(),
+                conformal_uv.as_deref(),
+                &flat.uv,
+                &curve.vertices,
                 job.region_radius,
-            )),
-            (CurveTarget::Straighten, Some(conformal)) => {
-                let on_balanced: Vec<C64> = curve.vertices.iter().map(|&v| flat.uv[v]).collect();
-                let here = straightened(&on_balanced, job.region_radius);
-                let carried = straightened_on_balanced(
-                    patch.mesh.faces(),
-                    conformal,
-                    &flat.uv,
-                    &curve.vertices,
-                    job.region_radius,
-                )?;
-                Ok(nearer(&on_balanced, here, carried))
-            }
-            (CurveTarget::Polyline(points), _) => {
+            ),
+            CurveTarget::Polyline(points) => {
                 Ok(points.iter().map(|&[x, y]| C64::new(x, y)).collect())
             }
         })
