@@ -1122,11 +1122,14 @@ fn plan_solve_assemble_refuse_bad_work_files_by_name() {
     assert_eq!(manifest["units"][0]["bytes"], bytes.len());
     let solution = dir.path().join("solution.bin");
     let bad = dir.path().join("bad.bin");
+    // A version this program does not know: the one after its own.
+    let newer = u32::from_le_bytes(bytes[4..8].try_into().unwrap()) + 1;
+    let newer_named = format!("format version {newer}");
     let cases: [(Vec<u8>, &str); 4] = [
         (bytes[..bytes.len() / 2].to_vec(), "truncated"),
         (
-            [&bytes[..4], &9u32.to_le_bytes(), &bytes[8..]].concat(),
-            "format version 9",
+            [&bytes[..4], &newer.to_le_bytes(), &bytes[8..]].concat(),
+            &newer_named,
         ),
         (
             {

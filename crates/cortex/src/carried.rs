@@ -19,41 +19,58 @@ use bhf_mesh::C64;
 /// point becomes a curve.
 const SAMPLES: usize = 64;
 
-/// The straightened target (`allowance`: the region radius) of the curve at patch vertices
-/// `vertices` on the disk `uv` (the patch's `faces`). On a balanced disk (`conformal`: the
-/// conformal disk it was balanced from), the nearer of the target made on it and the one
+/// The straightened targets (`allowance`: the region radius) of the curves at patch vertices
+/// `curves` on the disk `uv` (the patch's `faces`). On a balanced disk (`conformal`: the
+/// conformal disk it was balanced from), each the nearer of the target made on it and the one
 /// carried from the conformal disk.
-pub(crate) fn straightened_target(
+pub(crate) fn straightened_targets(
     faces: &[[usize; 3]],
     conformal: Option<&[C64]>,
     uv: &[C64],
-    vertices: &[usize],
+    curves: &[&[usize]],
     allowance: f64,
-) -> Result<Vec<C64>> {
-    let on_disk: Vec<C64> = vertices.iter().map(|&v| uv[v]).collect();
-    let here = straightened(&on_disk, allowance);
-    match conformal {
-        None => Ok(here),
-        Some(conformal) => {
-            let carried = straightened_on_balanced(faces, conformal, uv, vertices, allowance)?;
-            Ok(nearer(&on_disk, here, carried))
-        }
-    }
+) -> Result<Vec<Vec<C64>>> {
+    let here: Vec<Vec<C64>> = curves
+        .iter()
+        .map(|vertices| {
+            let on_disk: Vec<C64> = vertices.iter().map(|&v| uv[v]).collect();
+            straightened(&on_disk, allowance)
+        })
+        .collect();
+    let Some(conformal) = conformal else {
+        return Ok(here);
+    };
+    let carried = straightened_on_balanced(faces, conformal, uv, curves, allowance)?;
+    Ok(here
+        .into_iter()
+        .zip(carried)
+        .zip(curves)
+        .map(|((here, carried), vertices)| {
+            let on_disk: Vec<C64> = vertices.iter().map(|&v| uv[v]).collect();
+            nearer(&on_disk, here, carried)
+        })
+        .collect())
 }
 
-/// The straightened target (`allowance`: the region radius) of the curve at patch vertices
-/// `vertices`, made on the conformal disk `conformal` and carried to the balanced disk
-/// `balanced` (both per patch vertex, on the patch's `faces`), its end points those of the
-/// curve on the balanced disk.
+/// The straightened targets (`allowance`: the region radius) of the curves at patch vertices
+/// `curves`, made on the conformal disk `conformal` and carried to the balanced disk
+/// `balanced` (both per patch vertex, on the patch's `faces`), their end points those of the
+/// curves on the balanced disk. All curves are carried by one resampling: its search trees
+/// over the patch are built once.
 fn straightened_on_balanced(
     faces: &[[usize; 3]],
     conformal: &[C64],
     balanced: &[C64],
-    vertices: &[usize],
+    curves: &[&[usize]],
     allowance: f64,
-) -> Result<Vec<C64>> {
-    let on_conformal: Vec<C64> = vertices.iter().map(|&v| conformal[v]).collect();
-    let target = sampled(&straightened(&on_conformal, allowance), SAMPLES);
+) -> Result<Vec<Vec<C64>>> {
+    let targets: Vec<C64> = curves
+        .iter()
+        .flat_map(|vertices| {
+            let on_conformal: Vec<C64> = vertices.iter().map(|&v| conformal[v]).collect();
+            sampled(&straightened(&on_conformal, allowance), SAMPLES)
+        })
+        .collect();
     let n = conformal.len();
     let from = DiskMap {
         uv: conformal.to_vec(),
@@ -62,24 +79,29 @@ fn straightened_on_balanced(
         surface_vertices: n,
     };
     let to = DiskMap {
-        uv: target.clone(),
+        uv: targets.clone(),
         faces: Vec::new(),
-        surface_vertex: (0..target.len()).collect(),
-        surface_vertices: target.len(),
+        surface_vertex: (0..targets.len()).collect(),
+        surface_vertices: targets.len(),
     };
     let re: Vec<f64> = balanced.iter().map(|z| z.re).collect();
     let im: Vec<f64> = balanced.iter().map(|z| z.im).collect();
     let xy = resample_each(&from, &to, &[&re, &im])?;
-    let mut carried: Vec<C64> = xy[0]
-        .values
+    Ok(curves
         .iter()
-        .zip(&xy[1].values)
-        .map(|(&x, &y)| C64::new(x, y))
-        .collect();
-    let last = carried.len() - 1;
-    carried[0] = balanced[vertices[0]];
-    carried[last] = balanced[vertices[vertices.len() - 1]];
-    Ok(carried)
+        .enumerate()
+        .map(|(c, vertices)| {
+            let span = c * SAMPLES..(c + 1) * SAMPLES;
+            let mut carried: Vec<C64> = xy[0].values[span.clone()]
+                .iter()
+                .zip(&xy[1].values[span])
+                .map(|(&x, &y)| C64::new(x, y))
+                .collect();
+            carried[0] = balanced[vertices[0]];
+            carried[SAMPLES - 1] = balanced[vertices[vertices.len() - 1]];
+            carried
+        })
+        .collect())
 }
 
 /// Of two targets of the curve at `points`, the one the curve is nearer to: the farthest of its
@@ -179,7 +201,9 @@ mod tests {
         ];
         let faces = [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]];
         let curve = [0, 4, 2];
-        let same = straightened_on_balanced(&faces, &conformal, &conformal, &curve, 0.1).unwrap();
+        let same = straightened_on_balanced(&faces, &conformal, &conformal, &[&curve], 0.1)
+            .unwrap()
+            .remove(0);
         assert_eq!(same.len(), SAMPLES);
         for (k, z) in same.iter().enumerate() {
             let t = k as f64 / (SAMPLES - 1) as f64;
@@ -190,7 +214,9 @@ mod tests {
             .iter()
             .map(|z| C64::new(2.0 * z.re, 0.5 * z.im))
             .collect();
-        let carried = straightened_on_balanced(&faces, &conformal, &squeezed, &curve, 0.1).unwrap();
+        let carried = straightened_on_balanced(&faces, &conformal, &squeezed, &[&curve], 0.1)
+            .unwrap()
+            .remove(0);
         for (k, z) in carried.iter().enumerate() {
             let t = k as f64 / (SAMPLES - 1) as f64;
             assert!((z - C64::new(2.0 * t, 0.5 * t)).norm() < 1e-12, "{k}: {z}");

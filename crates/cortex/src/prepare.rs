@@ -2,7 +2,7 @@
 //! to a disk, flattened, its curves traced and checked, given targets, and split into
 //! subproblems; the result is plain data (what assembly needs) and one unit per subproblem.
 
-use crate::carried::straightened_target;
+use crate::carried::straightened_targets;
 use crate::inputs::{shown, CurveInput, InputCurve, Inputs};
 use crate::job::{CortexJob, CurveTarget, Flatmap, Hemi, Mode, SurfaceKind};
 use crate::orient::{anterior_left, orientation_turn};
@@ -13,7 +13,7 @@ use anyhow::{bail, Context, Result};
 use bhf_inpaint::InpaintOptions;
 use bhf_landmarks::{
     align_to_targets, balance_areas, check_curves, check_targets, disk_faces, flatten_to_disk,
-    match_coarsely, patch_of_faces, target_positions, target_positions_at,
+    match_coarsely, mend_bad_faces, patch_of_faces, target_positions, target_positions_at,
     target_positions_in_disk, BalanceReport, Curve, FundusTracer, LandmarkError, Patch,
 };
 use bhf_mesh::{reindexed, TriMesh, C64};
@@ -84,6 +84,9 @@ pub struct AlignmentReport {
     /// bincode has no field names, and a skipped field would shift every one after it.)
     #[serde(default)]
     pub coarse: Option<CoarseReport>,
+    /// Faces the alignment left above the `|μ|` cap, mended.
+    #[serde(default)]
+    pub mended_faces: usize,
 }
 
 /// The coarse matching of the whole disk (docs/method.md §7.3): its triangulation's vertices,
@@ -290,23 +293,29 @@ pub fn prepare(job: &CortexJob, inputs: &Inputs) -> Result<(Prepared, Vec<Unit>,
         seconds: trace_seconds,
         peak_mb: peak_resident_mb(),
     });
-    let polylines: Vec<Vec<C64>> = inputs
+    let straightened: Vec<&[usize]> = inputs
         .curves
         .iter()
         .zip(&curves)
-        .map(|(input, curve)| match &input.target {
-            CurveTarget::Straighten => straightened_target(
-                patch.mesh.faces(),
-                conformal_uv.as_deref(),
-                &flat.uv,
-                &curve.vertices,
-                job.region_radius,
-            ),
-            CurveTarget::Polyline(points) => {
-                Ok(points.iter().map(|&[x, y]| C64::new(x, y)).collect())
-            }
+        .filter(|(input, _)| matches!(input.target, CurveTarget::Straighten))
+        .map(|(_, curve)| curve.vertices.as_slice())
+        .collect();
+    let mut straightened = straightened_targets(
+        patch.mesh.faces(),
+        conformal_uv.as_deref(),
+        &flat.uv,
+        &straightened,
+        job.region_radius,
+    )?
+    .into_iter();
+    let polylines: Vec<Vec<C64>> = inputs
+        .curves
+        .iter()
+        .map(|input| match &input.target {
+            CurveTarget::Straighten => straightened.next().expect("one per such curve"),
+            CurveTarget::Polyline(points) => points.iter().map(|&[x, y]| C64::new(x, y)).collect(),
         })
-        .collect::<Result<_>>()?;
+        .collect();
     let named: Vec<(&str, &[C64])> = curves
         .iter()
         .zip(&polylines)
@@ -720,6 +729,10 @@ fn align_to_shared(
     for z in uv.iter_mut() {
         *z = fit.mobius.apply(*z);
     }
+    // The automorphism is conformal, but on a piecewise-linear map only up to the size of its
+    // faces: a face just under the cap (the rim of a balanced disk) can end just above it.
+    let mended_faces = mend_bad_faces(mesh, uv, &mesh.topology().boundary_vertex_mask())
+        .context("the faces the alignment to the shared targets left above the |mu| cap")?;
     let coarse = if far[0].1 > LOCAL_REACH {
         let goals: Vec<Vec<(usize, C64)>> = curves
             .iter()
@@ -789,6 +802,7 @@ fn align_to_shared(
         rms_before: fit.rms_before,
         rms_after: fit.rms_after,
         coarse,
+        mended_faces,
     }))
 }
 

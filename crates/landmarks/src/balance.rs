@@ -13,9 +13,13 @@
 //! rim, where the circle forces a tangential stretch that only anisotropy can pay for without
 //! area, and lower inside, where angles are cheap to keep.
 //!
-//! - The surface's cotangent weight of an edge enters clamped at 0: a real subject's slivers
-//!   have weights of ±10⁴ that fold their neighbours, and the clamped form is still a
-//!   Dirichlet energy (Delaunay edges keep theirs, so a flat disk stays the identity).
+//! - `E_D` is the Dirichlet energy of the surface's intrinsic Delaunay triangulation
+//!   ([`intrinsic_delaunay_weights`]): the same metric, every weight ≥ 0. The mesh's own
+//!   cotangent weights are negative on thousands of edges of a real subject (a sliver's reach
+//!   ±10⁴ and fold its neighbours); clamped at 0 they keep the maximum principle but change the
+//!   energy, and that cost angle everywhere (on fsaverage5, 0.269 / 0.294 against 0.250 / 0.291
+//!   for mean |ln area ratio| / mean |μ|). A flat Delaunay disk keeps its own weights and stays
+//!   the identity.
 //! - The boundary slides along the circle each round: each vertex's arc scaled by the square
 //!   root of the area its faces should have over the area they have.
 //! - A round that would fold more than [`FLIP_LIMIT`] of the faces, or lose ground on the area,
@@ -27,15 +31,17 @@
 
 use crate::{mend_bad_faces, LandmarkError};
 use bhf_mesh::{
-    beltrami_coefficients, map_quality, DirichletSolver, LinearBeltramiSolver, TriMesh, C64,
+    beltrami_coefficients, intrinsic_delaunay_weights, map_quality, DirichletSolver,
+    LinearBeltramiSolver, TriMesh, C64,
 };
+use std::collections::HashMap;
 use std::f64::consts::TAU;
 
 /// Rounds of reweighting at most (each one sparse Cholesky on the same pattern). After 14,
 /// fsaverage5 gains 0.003 in mean |μ| in six more rounds, at 10 ms each.
 pub const BALANCE_ROUNDS: usize = 14;
 /// The weight λ of the stretch energy inside the disk…
-const INNER_LAMBDA: f64 = 0.35;
+const INNER_LAMBDA: f64 = 0.28;
 /// … and at the circle, reached by a linear ramp from [`RIM_FROM`] (the disk's radius is 1).
 const RIM_LAMBDA: f64 = 0.95;
 const RIM_FROM: f64 = 0.5;
@@ -54,10 +60,10 @@ const SETTLED: f64 = 1e-2;
 const MIN_AREA_FRACTION: f64 = 1e-3;
 /// Rounds undone at a time when a round's map cannot be repaired.
 const FALLBACK_STEP: usize = 2;
-/// The caps tried in turn on the rebuilt map's `|μ|`. The first is the landmark matching's
-/// own, which leaves a face that anisotropic a little headroom of its own to move a curve by
-/// the rim (a lower cap leaves the areas less even).
-pub const REBUILD_ABS_MU: [f64; 3] = [0.9, 0.75, 0.6];
+/// The caps tried in turn on the rebuilt map's `|μ|`. The first is just above the landmark
+/// matching's own 0.9, which leaves a face that anisotropic headroom of its own (0.04) to move
+/// a curve by the rim; a lower cap leaves the areas less even.
+pub const REBUILD_ABS_MU: [f64; 3] = [0.91, 0.75, 0.6];
 
 /// An area-balanced map and what the balancing did.
 #[derive(Debug, Clone, PartialEq)]
@@ -136,6 +142,7 @@ fn balancing_rounds(mesh: &TriMesh, uv: &[C64]) -> Result<Vec<Vec<C64>>, Landmar
     let boundary = &topology.boundary_loops()[0];
     let total: f64 = mesh.face_areas().iter().sum();
     let surface = half_edge_cotangents(mesh);
+    let dirichlet = DirichletTerm::of(mesh);
     let flip_limit = ((FLIP_LIMIT * mesh.num_faces() as f64) as usize).max(MIN_FLIP_LIMIT);
     let mut history = vec![uv.to_vec()];
     let mut last = map_quality(mesh, uv).mean_abs_log_area_ratio;
@@ -153,7 +160,7 @@ fn balancing_rounds(mesh: &TriMesh, uv: &[C64]) -> Result<Vec<Vec<C64>>, Landmar
             .iter()
             .map(|a| image * a / total)
             .collect();
-        let weighted = round_weights(mesh, f, &surface, &shares);
+        let weighted = round_weights(mesh, f, &surface, &dirichlet, &shares);
         let mut next = f.clone();
         respace_boundary(mesh, &mut next, boundary, &shares);
         let step = match factored.take() {
@@ -197,17 +204,47 @@ fn repaired(
     Err(failure.expect("at least one cap is tried"))
 }
 
-/// The edge weights `(a, b, w)` of one round: per face, `(1 − λ)` times the surface's
-/// cotangents (their sum on an edge clamped at 0: only non-Delaunay edges, slivers' above
-/// all, lose weight) plus `λ` times the image's times `|f(τ)| / |τ|`.
+/// The weights of `E_D`, the intrinsic Delaunay triangulation's: on the mesh's edges (`E`,
+/// 0 where an edge was flipped away), and on the vertex pairs the flips joined.
+struct DirichletTerm {
+    on_edges: Vec<f64>,
+    flipped: Vec<(usize, usize, f64)>,
+}
+
+impl DirichletTerm {
+    fn of(mesh: &TriMesh) -> Self {
+        let edges = mesh.topology().edges();
+        let index: HashMap<[usize; 2], usize> = edges
+            .iter()
+            .enumerate()
+            .map(|(e, &[a, b])| ([a.min(b), a.max(b)], e))
+            .collect();
+        let mut on_edges = vec![0.0; edges.len()];
+        let mut flipped = Vec::new();
+        for (a, b, w) in intrinsic_delaunay_weights(mesh) {
+            // A boundary edge is not flipped and may keep a negative weight; both its ends
+            // are held, so its weight is never used: it enters at 0.
+            let w = w.max(0.0);
+            match index.get(&[a.min(b), a.max(b)]) {
+                Some(&e) => on_edges[e] += w,
+                None => flipped.push((a, b, w)),
+            }
+        }
+        Self { on_edges, flipped }
+    }
+}
+
+/// The edge weights `(a, b, w)` of one round: `(1 − λ)` times `dirichlet`'s plus, per face,
+/// `λ` times the image's cotangents times `|f(τ)| / |τ|`; the mesh's edges first, then the
+/// pairs the intrinsic flips joined (the same list, in the same order, every round).
 fn round_weights(
     mesh: &TriMesh,
     f: &[C64],
     surface: &[[f64; 3]],
+    dirichlet: &DirichletTerm,
     shares: &[f64],
 ) -> Vec<(usize, usize, f64)> {
     let topology = mesh.topology();
-    let mut dirichlet = vec![0.0; topology.edges().len()];
     let mut stretched = vec![0.0; topology.edges().len()];
     for (t, sides) in topology.face_edges().iter().enumerate() {
         let corners = mesh.faces()[t].map(|v| f[v]);
@@ -222,21 +259,25 @@ fn round_weights(
             surface[t].map(|w| w.max(0.0))
         };
         for k in 0..3 {
-            dirichlet[sides[k]] += surface[t][k];
             stretched[sides[k]] += stretch * image[k];
         }
     }
     // λ by edge, not by face: where both energies weigh an edge alike (a flat disk's
     // identity), their mix does too, whatever λ.
-    topology
+    let lambda = |a: usize, b: usize| stretch_weight((0.5 * (f[a] + f[b])).norm());
+    let on_edges = topology
         .edges()
         .iter()
-        .zip(dirichlet.iter().zip(&stretched))
+        .zip(dirichlet.on_edges.iter().zip(&stretched))
         .map(|(&[a, b], (d, s))| {
-            let lambda = stretch_weight((0.5 * (f[a] + f[b])).norm());
-            (a, b, (1.0 - lambda) * d.max(0.0) + lambda * s)
-        })
-        .collect()
+            let l = lambda(a, b);
+            (a, b, (1.0 - l) * d + l * s)
+        });
+    let flipped = dirichlet
+        .flipped
+        .iter()
+        .map(|&(a, b, d)| (a, b, (1.0 - lambda(a, b)) * d));
+    on_edges.chain(flipped).collect()
 }
 
 /// λ at disk radius `r`: [`INNER_LAMBDA`] up to [`RIM_FROM`], then linearly up to

@@ -11,7 +11,7 @@ use thiserror::Error;
 
 const MAGIC: &[u8; 4] = b"BHFW";
 /// The work-file format this program reads and writes.
-pub const FORMAT_VERSION: u32 = 8;
+pub const FORMAT_VERSION: u32 = 9;
 const HEADER: usize = 4 + 4 + 1 + 32 + 8 + 4;
 
 /// The id of the plan a work file belongs to (a digest of the config and its inputs).
@@ -162,10 +162,10 @@ mod tests {
             CodecError::BadMagic
         );
         let mut newer = bytes.clone();
-        newer[4] = 9;
+        newer[4..8].copy_from_slice(&(FORMAT_VERSION + 1).to_le_bytes());
         assert_eq!(
             decode::<Value>(&newer, Kind::Unit).unwrap_err(),
-            CodecError::Version(9)
+            CodecError::Version(FORMAT_VERSION + 1)
         );
         assert_eq!(
             decode::<Value>(&bytes, Kind::Solution).unwrap_err(),
