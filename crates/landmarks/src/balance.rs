@@ -31,10 +31,11 @@
 
 use crate::{mend_bad_faces, LandmarkError};
 use bhf_mesh::{
-    beltrami_coefficients, intrinsic_delaunay_weights, map_quality, DirichletSolver,
-    LinearBeltramiSolver, TriMesh, C64,
+    beltrami_coefficients, beltrami_pattern, intrinsic_delaunay_weights, map_quality,
+    DirichletPattern, DirichletSolver, LinearBeltramiSolver, TriMesh, C64,
 };
 use std::collections::HashMap;
+use std::sync::Arc;
 use std::f64::consts::TAU;
 
 /// Rounds of reweighting at most (each one sparse Cholesky on the same pattern). After 14,
@@ -97,10 +98,16 @@ pub struct BalanceReport {
 /// Errors: a singular system, faces that no rebuild and mend can repair after any round.
 pub fn balance_areas(mesh: &TriMesh, uv: &[C64]) -> Result<Balanced, LandmarkError> {
     let on_boundary = mesh.topology().boundary_vertex_mask();
-    let history = balancing_rounds(mesh, uv)?;
+    // The rebuild's linear Beltrami pattern (its ordering and symbolic factorization) needs no
+    // μ: it is analysed beside the rounds.
+    let (history, pattern) = rayon::join(
+        || balancing_rounds(mesh, uv),
+        || beltrami_pattern(mesh, &on_boundary),
+    );
+    let (history, pattern) = (history?, pattern?);
     latest_repairable(
         &history,
-        |f| repaired(mesh, f, &on_boundary),
+        |f| repaired(mesh, f, &on_boundary, &pattern),
         |f| map_quality(mesh, f).flipped_faces,
     )
 }
@@ -188,6 +195,7 @@ fn repaired(
     mesh: &TriMesh,
     f: &[C64],
     on_boundary: &[bool],
+    pattern: &Arc<DirichletPattern>,
 ) -> Result<(Vec<C64>, Option<f64>, usize), LandmarkError> {
     let anisotropy = map_quality(mesh, f).max_abs_mu;
     if anisotropy <= REBUILD_ABS_MU[0] && crate::flatten::bad_faces(mesh, f).is_empty() {
@@ -195,7 +203,7 @@ fn repaired(
     }
     let mut failure = None;
     for cap in REBUILD_ABS_MU {
-        let mut rebuilt = rebuilt_with_capped_mu(mesh, f, on_boundary, cap)?;
+        let mut rebuilt = rebuilt_with_capped_mu(mesh, f, pattern, cap)?;
         match mend_bad_faces(mesh, &mut rebuilt, on_boundary) {
             Ok(mended) => return Ok((rebuilt, Some(cap), mended)),
             Err(e) => failure = Some(e),
@@ -288,11 +296,11 @@ fn stretch_weight(r: f64) -> f64 {
 }
 
 /// The map of `mesh` with `f`'s Beltrami coefficient, `|μ|` capped at `cap` (folded faces
-/// included), and `f`'s values on the vertices flagged `held`.
+/// included), and `f`'s values on the vertices `pattern` (a [`beltrami_pattern`]) holds.
 fn rebuilt_with_capped_mu(
     mesh: &TriMesh,
     f: &[C64],
-    held: &[bool],
+    pattern: &Arc<DirichletPattern>,
     cap: f64,
 ) -> Result<Vec<C64>, LandmarkError> {
     let mu: Vec<C64> = beltrami_coefficients(mesh, f)
@@ -305,7 +313,7 @@ fn rebuilt_with_capped_mu(
             }
         })
         .collect();
-    Ok(LinearBeltramiSolver::new(mesh, &mu, held)?.solve(f))
+    Ok(LinearBeltramiSolver::with_pattern(pattern, mesh, &mu)?.solve(f))
 }
 
 /// `½ cot` of the angle opposite each side `k` (corners `k`, `k+1`) of every source triangle.

@@ -56,6 +56,11 @@ pub struct BenchArgs {
     /// Subdivision steps of the `--cortex` rows (default: the config's).
     #[arg(long, value_delimiter = ',')]
     pub subdivide: Vec<usize>,
+    /// Disk maps of the `--cortex` rows, `conformal` and/or `balanced` (default: the
+    /// config's): `--flatmap conformal,balanced` times what the area balance adds, side by
+    /// side.
+    #[arg(long, value_delimiter = ',')]
+    pub flatmap: Vec<String>,
     /// Runs of every `--cortex` case, interleaved across the cases; each case shows its
     /// fastest run.
     #[arg(long, default_value_t = 1)]
@@ -497,21 +502,33 @@ fn cortex_cases(
     threads: &[usize],
     scratch: &Path,
 ) -> Result<()> {
-    let cases: Vec<(usize, usize)> = levels
+    let own = table
+        .get("flatmap")
+        .and_then(|v| v.as_str())
+        .unwrap_or("conformal")
+        .to_string();
+    let flatmaps = if args.flatmap.is_empty() {
+        vec![own]
+    } else {
+        args.flatmap.clone()
+    };
+    let cases: Vec<(usize, usize, &str)> = levels
         .iter()
         .flat_map(|&l| threads.iter().map(move |&t| (l, t)))
+        .flat_map(|(l, t)| flatmaps.iter().map(move |m| (l, t, m.as_str())))
         .collect();
     let mut best: Vec<Option<(f64, serde_json::Value)>> = vec![None; cases.len()];
     for _ in 0..args.repeat {
-        for (k, &(level, t)) in cases.iter().enumerate() {
-            let dir = scratch.join(format!("s{level}-t{t}"));
+        for (k, &(level, t, flatmap)) in cases.iter().enumerate() {
+            let dir = scratch.join(format!("s{level}-t{t}-{flatmap}"));
             let mut case = table.clone();
             case.insert("subdivide".into(), toml::Value::Integer(level as i64));
+            case.insert("flatmap".into(), toml::Value::String(flatmap.to_string()));
             case.insert(
                 "output_dir".into(),
                 toml::Value::String(dir.to_string_lossy().into_owned()),
             );
-            let case_config = scratch.join(format!("s{level}-t{t}.toml"));
+            let case_config = scratch.join(format!("s{level}-t{t}-{flatmap}.toml"));
             std::fs::write(&case_config, toml::to_string(&case)?)?;
             let clock = Instant::now();
             let status = std::process::Command::new(std::env::current_exe()?)
@@ -522,7 +539,7 @@ fn cortex_cases(
             let seconds = clock.elapsed().as_secs_f64();
             ensure!(
                 status.success(),
-                "the run of subdivide = {level} on {t} threads failed"
+                "the run of subdivide = {level}, flatmap = {flatmap} on {t} threads failed"
             );
             let summary: serde_json::Value =
                 serde_json::from_slice(&std::fs::read(dir.join("summary.json"))?)?;
@@ -542,10 +559,10 @@ fn cortex_cases(
             "case", "thr", "stage", "seconds", "peak MB"
         );
     }
-    for (&(level, t), found) in cases.iter().zip(best) {
+    for (&(level, t, flatmap), found) in cases.iter().zip(best) {
         let (total, summary) = found.expect("at least one run");
         let case = format!(
-            "cortex subdivide={level} ({} v)",
+            "{flatmap} subdivide={level} ({} v)",
             summary["patch_vertices"].as_u64().unwrap_or(0)
         );
         let stages = summary["stages"].as_array().cloned().unwrap_or_default();
