@@ -601,9 +601,9 @@ fn a_real_subjects_white_surface_flattens_and_matches_without_folds() {
 }
 
 /// `flatmap = "balanced"` on the real subject S1: the conformal disk (mean |ln area ratio|
-/// 1.60 against white) evened out to below 0.28 at mean |μ| 0.306 (FreeSurfer's
-/// `mris_flatten` map of the same subject: 0.277 and 0.229, with 30 folded faces); no fold,
-/// every landmark on its target.
+/// 1.60 against white) evened out to below 0.28 at mean |μ| below 0.30 (0.274 and 0.298;
+/// FreeSurfer's `mris_flatten` map of the same subject: 0.277 and 0.229, with 30 folded
+/// faces); no fold, every landmark on its target.
 #[test]
 fn a_real_subjects_balanced_disk_evens_out_the_areas_without_folds() {
     let dir = tempfile::tempdir().unwrap();
@@ -618,7 +618,7 @@ fn a_real_subjects_balanced_disk_evens_out_the_areas_without_folds() {
             q["mean_abs_log_area_ratio"].as_f64().unwrap() <= 0.28,
             "{q}"
         );
-        assert!(q["mean_abs_mu"].as_f64().unwrap() <= 0.31, "{q}");
+        assert!(q["mean_abs_mu"].as_f64().unwrap() <= 0.30, "{q}");
     }
     assert!(s["map"]["landmark_max_error"].as_f64().unwrap() <= 1e-9);
 }

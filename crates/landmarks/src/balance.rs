@@ -35,8 +35,8 @@ use bhf_mesh::{
     DirichletPattern, DirichletSolver, LinearBeltramiSolver, TriMesh, C64,
 };
 use std::collections::HashMap;
-use std::sync::Arc;
 use std::f64::consts::TAU;
+use std::sync::Arc;
 
 /// Rounds of reweighting at most (each one sparse Cholesky on the same pattern). After 14,
 /// fsaverage5 gains 0.003 in mean |μ| in six more rounds, at 10 ms each.
